@@ -1,0 +1,353 @@
+//! `KernelPlan → TokenStream`: the only module that builds Rust tokens.
+//!
+//! Each exact coefficient is rounded once to the nearest `f64` ([`crate::rational`]) and printed
+//! as the shortest literal that parses back to it. Polynomials are evaluated in Horner form over
+//! their non-zero terms, in `d²` where only one parity of `d` occurs. Output is deterministic:
+//! every map iterated here is a `BTreeMap`.
+
+use crate::derive::{KernelPlan, Primitive, Zone};
+use crate::edge_fan::{Antiderivative, Laurent};
+use crate::poly::UPoly;
+use crate::rational::{display, display_over_pi, over_pi_to_f64, to_f64, Q};
+use num_traits::Zero;
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+use std::collections::BTreeMap;
+
+/// How to render a plan.
+#[derive(Debug, Clone)]
+pub struct EmitOptions {
+    /// Path of the runtime crate (`::integrals` unless overridden with `crate = path`).
+    pub crate_path: TokenStream,
+    /// Visibility of the generated type.
+    pub vis: TokenStream,
+}
+
+impl Default for EmitOptions {
+    fn default() -> Self {
+        EmitOptions {
+            crate_path: quote!(::integrals),
+            vis: quote!(pub),
+        }
+    }
+}
+
+/// A float literal token for `x` (with a separate `-` token when negative).
+fn lit(x: f64) -> TokenStream {
+    let mag = Literal::f64_suffixed(x.abs());
+    if x.is_sign_negative() && x != 0.0 {
+        quote!(-#mag)
+    } else {
+        quote!(#mag)
+    }
+}
+
+/// `q/π` (`over_pi`) or `q`, rounded once. Kernel coefficients are small rationals, so the
+/// `f64` range is never exceeded; if it were, the literal would be an infinity and the
+/// generated code would fail to compile rather than compute garbage.
+fn coeff(x: &Q, over_pi: bool) -> f64 {
+    let v = if over_pi {
+        over_pi_to_f64(x)
+    } else {
+        to_f64(x)
+    };
+    v.unwrap_or(f64::INFINITY)
+}
+
+/// `x^k` as a product (k ≥ 1), using `x2 = x·x` when `x2` is given.
+fn power(x: &TokenStream, x2: Option<&TokenStream>, k: u32) -> TokenStream {
+    let mut factors = Vec::new();
+    let mut k = k;
+    if let Some(x2) = x2 {
+        while k >= 2 {
+            factors.push(x2.clone());
+            k -= 2;
+        }
+    }
+    for _ in 0..k {
+        factors.push(x.clone());
+    }
+    let mut iter = factors.into_iter();
+    let first = iter.next().unwrap_or_else(|| quote!(1.0));
+    iter.fold(first, |acc, f| quote!(#acc * #f))
+}
+
+/// Horner form of `Σ xᵉ · termₑ` over the given (sorted, distinct, non-negative) exponents.
+fn horner(x: &TokenStream, x2: Option<&TokenStream>, terms: &[(u32, TokenStream)]) -> TokenStream {
+    let Some(((e_first, _), _)) = terms.split_first() else {
+        return quote!(0.0);
+    };
+    // Build from the top: acc = t_last; acc = t_i + x^(e_{i+1}-e_i) * acc.
+    let mut acc = terms[terms.len() - 1].1.clone();
+    for w in terms.windows(2).rev() {
+        let gap = w[1].0 - w[0].0;
+        let t = &w[0].1;
+        let p = power(x, x2, gap);
+        acc = quote!((#t + #p * #acc));
+    }
+    if *e_first > 0 {
+        let p = power(x, x2, *e_first);
+        quote!(#p * #acc)
+    } else {
+        acc
+    }
+}
+
+/// A polynomial in `d` (non-negative exponents) in Horner form, `d²`-based when it has one parity.
+fn d_poly(l: &BTreeMap<i32, f64>) -> TokenStream {
+    let terms: Vec<(u32, TokenStream)> = l
+        .iter()
+        .filter(|(_, c)| **c != 0.0)
+        .map(|(k, c)| (*k as u32, lit(*c)))
+        .collect();
+    let one_parity = terms.windows(2).all(|w| (w[1].0 - w[0].0) % 2 == 0);
+    let d = quote!(d);
+    let d2 = quote!(d2);
+    horner(&d, one_parity.then_some(&d2), &terms)
+}
+
+fn laurent_f64(l: &Laurent) -> BTreeMap<i32, f64> {
+    l.iter().map(|(k, c)| (*k, coeff(c, true))).collect()
+}
+
+/// The algebraic part `Σ_m ρᵐ (P₀ₘ(d) + s P₁ₘ(d))` of an antiderivative.
+fn alg_tokens(anti: &Antiderivative) -> TokenStream {
+    // m → (b → (a → coeff))
+    let mut by_m: BTreeMap<i32, [BTreeMap<i32, f64>; 2]> = BTreeMap::new();
+    for (t, c) in anti.alg.terms() {
+        let v = coeff(c, true);
+        if v != 0.0 {
+            by_m.entry(t.m).or_default()[t.b as usize].insert(t.a, v);
+        }
+    }
+    if by_m.is_empty() {
+        return quote!(0.0);
+    }
+    let m_min = *by_m.keys().next().unwrap_or(&0);
+    let terms: Vec<(u32, TokenStream)> = by_m
+        .iter()
+        .map(|(m, [p0, p1])| {
+            let t = match (p0.is_empty(), p1.is_empty()) {
+                (false, true) => d_poly(p0),
+                (true, false) => {
+                    let q1 = d_poly(p1);
+                    quote!(s * #q1)
+                }
+                _ => {
+                    let q0 = d_poly(p0);
+                    let q1 = d_poly(p1);
+                    quote!((#q0 + s * #q1))
+                }
+            };
+            ((m - m_min) as u32, t)
+        })
+        .collect();
+    let body = horner(&quote!(rho), None, &terms);
+    match m_min {
+        0 => body,
+        m if m > 0 => {
+            let p = power(&quote!(rho), None, m as u32);
+            quote!(#p * #body)
+        }
+        m => {
+            let p = power(&quote!(ir), None, (-m) as u32);
+            quote!(#p * #body)
+        }
+    }
+}
+
+fn uses_ir(anti: &Antiderivative) -> bool {
+    anti.alg.terms().any(|(t, _)| t.m < 0)
+}
+
+fn trans_tokens(anti: &Antiderivative) -> TokenStream {
+    let t = d_poly(&laurent_f64(&anti.atan));
+    let l = d_poly(&laurent_f64(&anti.log));
+    quote!([#t, #l])
+}
+
+/// `match zone { 0 => …, 1 => …, _ => … }` over all zones (the last is the outside).
+fn zone_match(zones: &[Zone], arm: impl Fn(&Zone) -> TokenStream) -> TokenStream {
+    let last = zones.len() - 1;
+    let arms = zones.iter().enumerate().map(|(i, z)| {
+        let body = arm(z);
+        if i == last {
+            quote!(_ => #body)
+        } else {
+            let i = Literal::usize_unsuffixed(i);
+            quote!(#i => #body)
+        }
+    });
+    quote!(match zone { #(#arms,)* })
+}
+
+fn prim_fns(
+    plan: &KernelPlan,
+    prim: Primitive,
+    real: &TokenStream,
+    trans: &TokenStream,
+) -> TokenStream {
+    let pi = prim as usize;
+    let n = prim.components().len();
+    let alg_name = format_ident!("{}_alg", prim.name());
+    let trans_name = format_ident!("{}_trans", prim.name());
+    let alg_body = zone_match(&plan.zones, |z| {
+        let comps = &z.prims[pi];
+        let ir = comps.iter().any(|c| uses_ir(&c.anti));
+        let pre = if ir {
+            quote!(let ir = 1.0 / rho;)
+        } else {
+            quote!()
+        };
+        let vals: Vec<TokenStream> = comps.iter().map(|c| alg_tokens(&c.anti)).collect();
+        let out = if n == 1 {
+            quote!(#(#vals)*)
+        } else {
+            quote!([#(#vals),*])
+        };
+        quote!({ #pre #out })
+    });
+    let trans_body = zone_match(&plan.zones, |z| {
+        let vals: Vec<TokenStream> = z.prims[pi].iter().map(|c| trans_tokens(&c.anti)).collect();
+        if n == 1 {
+            quote!(#(#vals)*)
+        } else {
+            quote!([#(#vals),*])
+        }
+    });
+    let (alg_ty, trans_ty) = if n == 1 {
+        (quote!(#real), quote!(#trans))
+    } else {
+        let n = Literal::usize_unsuffixed(n);
+        (quote!([#real; #n]), quote!([#trans; #n]))
+    };
+    quote! {
+        #[inline]
+        fn #alg_name(zone: usize, s: #real, d: #real, rho: #real) -> #alg_ty {
+            let d2 = d * d;
+            #alg_body
+        }
+        #[inline]
+        fn #trans_name(zone: usize, d: #real) -> #trans_ty {
+            let d2 = d * d;
+            #trans_body
+        }
+    }
+}
+
+/// `if q < b₀ { P₀(q) } else if … else { 0.0 }` for `w` or `w'` (coefficients over `π`).
+fn piecewise_fn(plan: &KernelPlan, derivative: bool) -> TokenStream {
+    let c = &plan.normalization;
+    let arms = plan.pieces.iter().map(|p| {
+        let poly: UPoly = if derivative {
+            p.k.derivative()
+        } else {
+            p.k.clone()
+        }
+        .scale(c);
+        let terms: Vec<(u32, TokenStream)> = poly
+            .coeffs()
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| !c.is_zero())
+            .map(|(n, c)| (n as u32, lit(coeff(c, true))))
+            .collect();
+        let body = horner(&quote!(q), None, &terms);
+        let b = lit(coeff(&p.to, false));
+        quote!(if q < #b { #body })
+    });
+    quote!(#(#arms else)* { 0.0 })
+}
+
+fn docs(plan: &KernelPlan) -> Vec<String> {
+    let mut lines: Vec<String> = plan.docs.clone();
+    if !lines.is_empty() {
+        lines.push(String::new());
+    }
+    lines.push(" # Formula".to_string());
+    lines.push(" ```text".to_string());
+    lines.push(" W(x, h) = C/h² · k(|x|/h),  zero for |x| ≥ h".to_string());
+    for p in &plan.pieces {
+        lines.push(format!(
+            " k(q) = {}   for {} ≤ q ≤ {}",
+            p.text,
+            display(&p.from),
+            display(&p.to)
+        ));
+        lines.push(format!("      = {}", p.k));
+    }
+    lines.push(format!(
+        " C = 1/(2π ∫₀¹ k(q) q dq) = {}",
+        display_over_pi(&plan.normalization)
+    ));
+    lines.push(" ```".to_string());
+    lines.push(String::new());
+    lines.push(
+        " Generated by `integrals::kernel!`: closed-form edge antiderivatives of M0, M1, G0 and G1 \
+         for every zone, derived in exact rational arithmetic."
+            .to_string(),
+    );
+    lines
+}
+
+/// Renders the type and its `Kernel` implementation.
+pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
+    let krate = &opts.crate_path;
+    let vis = &opts.vis;
+    let ident = Ident::new(&plan.type_name, Span::call_site());
+    let real = quote!(#krate::__private::Real);
+    let trans = quote!(#krate::__private::Trans);
+    let doc_lines = docs(plan);
+    let name = &plan.name;
+    let norm_text = display_over_pi(&plan.normalization);
+    let norm = lit(coeff(&plan.normalization, true));
+    let pieces = plan.pieces.iter().map(|p| {
+        let from = display(&p.from);
+        let to = display(&p.to);
+        let text = &p.text;
+        let expanded = p.k.to_string();
+        quote!(#krate::__private::PieceInfo { from: #from, to: #to, k: #text, expanded: #expanded })
+    });
+    let breakpoints = plan.pieces.iter().map(|p| lit(coeff(&p.to, false)));
+    let phi_one = plan.phi_one.iter().map(|c| lit(coeff(c, true)));
+    let g1_disc = lit(coeff(&plan.g1_disc, false));
+    let w = piecewise_fn(plan, false);
+    let dw = piecewise_fn(plan, true);
+    let prims = Primitive::ALL.map(|p| prim_fns(plan, p, &real, &trans));
+    quote! {
+        #(#[doc = #doc_lines])*
+        #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
+        #vis struct #ident;
+
+        #[allow(
+            clippy::excessive_precision,
+            clippy::unreadable_literal,
+            clippy::approx_constant,
+            clippy::neg_multiply,
+            clippy::double_parens,
+            unused_variables,
+            unused_parens
+        )]
+        impl #krate::__private::Kernel for #ident {
+            const INFO: #krate::__private::KernelInfo = #krate::__private::KernelInfo {
+                name: #name,
+                normalization: #norm_text,
+                normalization_f64: #norm,
+                pieces: &[#(#pieces),*],
+            };
+            const BREAKPOINTS: &'static [#real] = &[#(#breakpoints),*];
+            const PHI_ONE: [#real; 4] = [#(#phi_one),*];
+            const G1_DISC: #real = #g1_disc;
+
+            #[inline]
+            fn w(q: #real) -> #real {
+                #w
+            }
+            #[inline]
+            fn dw(q: #real) -> #real {
+                #dw
+            }
+            #(#prims)*
+        }
+    }
+}

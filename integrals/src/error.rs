@@ -1,0 +1,41 @@
+//! Errors for invalid input: a clear message, never a panic or a NaN.
+
+use std::fmt;
+
+/// Why an integral could not be evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum IntegralError {
+    /// A coordinate of the particle or of a vertex is NaN or infinite.
+    NonFiniteCoordinate {
+        /// Which input: `"x"`, `"tri[0]"`, ...
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// The support radius is not a positive finite number.
+    BadSupport {
+        /// The offending value.
+        h: f64,
+    },
+    /// The normalised coordinates `(v - x)/h` overflow (e.g. `h = 1e-300` with `|v - x| = 1e10`).
+    Overflow,
+}
+
+impl fmt::Display for IntegralError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            IntegralError::NonFiniteCoordinate { what, value } => {
+                write!(f, "coordinate {what} is not finite ({value})")
+            }
+            IntegralError::BadSupport { h } => {
+                write!(f, "support radius h must be positive and finite, got {h}")
+            }
+            IntegralError::Overflow => write!(
+                f,
+                "the triangle is too far from the particle relative to h: (v - x)/h overflows"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for IntegralError {}

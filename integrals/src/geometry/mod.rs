@@ -1,0 +1,103 @@
+//! Geometry in the particle's frame (particle at the origin, unit support): triangles, the
+//! classification of a triangle against the support disc, and segment distances.
+
+mod triangle;
+
+pub use triangle::Triangle;
+
+use crate::kernel::Kernel;
+use crate::math::{Point, Real};
+
+/// How a (normalised) triangle sits against the unit support disc `|u| < 1`.
+///
+/// The runtime only needs to tell apart the cases with a shortcut; everything else goes through
+/// the edge reduction, which has no vertex-count cases (DESIGN.md §2). The finer per-edge
+/// situations are [`EdgeSituation`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Situation {
+    /// Zero area (collinear or repeated vertices): every integral is exactly zero.
+    /// ```text
+    ///   o----o-----o        (support disc anywhere)
+    /// ```
+    Degenerate,
+    /// The triangle does not reach into the support: every integral is exactly zero.
+    /// ```text
+    ///    .---.        /\
+    ///   (  x  )      /  \
+    ///    '---'      /____\
+    /// ```
+    Outside,
+    /// The triangle contains the whole support disc: closed-form constants
+    /// (`M0 = 1`, `M1 = 0`, `G0 = 0`, `G1 = π Φ_G1(1) I`).
+    /// ```text
+    ///        /\
+    ///       /  \
+    ///      / () \
+    ///     /______\
+    /// ```
+    ContainsSupport,
+    /// Any other case: some edge reaches into the support, with the particle inside, outside or
+    /// on the boundary of the triangle. Evaluated edge by edge.
+    /// ```text
+    ///    .---.
+    ///   (  x /\
+    ///    '--/--\
+    ///      /____\
+    /// ```
+    Crossing,
+}
+
+/// How one edge (a segment at signed distance `d` from the particle) meets the support circle
+/// and the breakpoint circles of a piecewise kernel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EdgeSituation {
+    /// The segment has zero length: it contributes nothing.
+    Empty,
+    /// The whole segment lies outside the support (`ρ ≥ 1` along it): only the constant
+    /// `Φ(1)` part contributes, an angle-type term.
+    /// ```text
+    ///    .---.   /
+    ///   (  x  ) /
+    ///    '---' /
+    /// ```
+    OutsideSupport,
+    /// The segment reaches into the support: it is cut at every circle crossing
+    /// (0, 1 or 2 per circle) and each piece is integrated with its zone's closed form.
+    /// ```text
+    ///    .-|-.
+    ///   (  |x )
+    ///    '-|-'
+    /// ```
+    Crossing,
+}
+
+/// Squared distance from the origin to the segment `[a, b]`.
+pub fn segment_distance2(a: Point, b: Point) -> Real {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    if len2 == 0.0 {
+        return a.coords.norm_squared();
+    }
+    let t = (-a.coords.dot(&ab) / len2).clamp(0.0, 1.0);
+    (a.coords + ab * t).norm_squared()
+}
+
+/// Classifies a normalised triangle against the unit support disc.
+pub fn classify<K: Kernel>(u: &[Point; 3]) -> Situation {
+    let area2 = (u[1] - u[0]).perp(&(u[2] - u[0]));
+    if area2 == 0.0 {
+        return Situation::Degenerate;
+    }
+    let near = (0..3).any(|i| segment_distance2(u[i], u[(i + 1) % 3]) < 1.0);
+    if near {
+        return Situation::Crossing;
+    }
+    // No edge reaches into the support: the disc is either wholly inside or wholly outside.
+    let s = area2.signum();
+    let inside = (0..3).all(|i| s * u[i].coords.perp(&u[(i + 1) % 3].coords) > 0.0);
+    if inside {
+        Situation::ContainsSupport
+    } else {
+        Situation::Outside
+    }
+}

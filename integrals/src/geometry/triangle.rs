@@ -1,0 +1,37 @@
+//! Triangles: vertices in either orientation.
+
+use crate::math::{Point, Real};
+
+/// A triangle given by its three vertices `v0, v1, v2`, in either orientation.
+///
+/// Barycentric weight `i` belongs to vertex `i` as given, whatever the orientation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Triangle {
+    /// The vertices, as given.
+    pub vertices: [Point; 3],
+}
+
+impl Triangle {
+    /// A triangle from its three vertices.
+    pub fn new(a: Point, b: Point, c: Point) -> Self {
+        Triangle {
+            vertices: [a, b, c],
+        }
+    }
+
+    /// Twice the signed area (positive for counter-clockwise vertices).
+    pub fn signed_area2(&self) -> Real {
+        let [a, b, c] = self.vertices;
+        (b - a).perp(&(c - a))
+    }
+}
+
+impl From<[[Real; 2]; 3]> for Triangle {
+    fn from(v: [[Real; 2]; 3]) -> Self {
+        Triangle::new(
+            Point::new(v[0][0], v[0][1]),
+            Point::new(v[1][0], v[1][1]),
+            Point::new(v[2][0], v[2][1]),
+        )
+    }
+}

@@ -1,0 +1,194 @@
+//! The public entry points: one particle against one triangle.
+//!
+//! Every entry point validates its input, moves to the particle's frame with unit support
+//! (`u = (x' − x)/h`, DESIGN.md §1, paper eq. 13), classifies the triangle ([`Situation`]),
+//! and evaluates only the primitives its caller needs through the edge reduction of
+//! [`crate::edge`].
+
+use crate::edge::{self, Primitives, Terms};
+use crate::error::IntegralError;
+use crate::geometry::{classify, Situation, Triangle};
+use crate::kernel::Kernel;
+use crate::math::{Point, Real, Vector};
+
+/// All integrals of one particle against one triangle: barycentric value and gradient weights.
+///
+/// # Formula
+/// ```text
+/// Vᵢ = ∫_T λᵢ(x') W(x − x', h) dx'        (dimensionless)
+/// Gᵢ = ∫_T λᵢ(x') ∇ₓW(x − x', h) dx'      (units 1/h)
+/// M0 = Σ Vᵢ,  G0 = Σ Gᵢ
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TriangleIntegrals {
+    v: [Real; 3],
+    g: [Vector; 3],
+    m0: Real,
+    g0: Vector,
+}
+
+impl TriangleIntegrals {
+    /// The value weights `Vᵢ = ∫_T λᵢ W`, one per vertex as given.
+    pub fn value_weights(&self) -> [Real; 3] {
+        self.v
+    }
+    /// The gradient weights `Gᵢ = ∫_T λᵢ ∇ₓW`, one per vertex as given.
+    pub fn gradient_weights(&self) -> [Vector; 3] {
+        self.g
+    }
+    /// `M0 = ∫_T W = Σ Vᵢ`.
+    pub fn value(&self) -> Real {
+        self.m0
+    }
+    /// `G0 = ∫_T ∇ₓW = Σ Gᵢ`.
+    pub fn gradient(&self) -> Vector {
+        self.g0
+    }
+    /// `Σ Aᵢ Vᵢ`: the integral of the linear field with vertex values `a` against `W`.
+    pub fn field_value(&self, a: [Real; 3]) -> Real {
+        a[0] * self.v[0] + a[1] * self.v[1] + a[2] * self.v[2]
+    }
+    /// `Σ Aᵢ Gᵢ`: the integral of the linear field with vertex values `a` against `∇ₓW`.
+    pub fn field_gradient(&self, a: [Real; 3]) -> Vector {
+        self.g[0] * a[0] + self.g[1] * a[1] + self.g[2] * a[2]
+    }
+
+    fn zero() -> Self {
+        TriangleIntegrals {
+            v: [0.0; 3],
+            g: [Vector::zeros(); 3],
+            m0: 0.0,
+            g0: Vector::zeros(),
+        }
+    }
+}
+
+/// `M0 = ∫_T W` and `G0 = ∫_T ∇ₓW`: what a constant field over the triangle needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ValueGradient {
+    /// `M0 = ∫_T W(x − x', h) dx'`.
+    pub value: Real,
+    /// `G0 = ∫_T ∇ₓW(x − x', h) dx'` (units 1/h).
+    pub gradient: Vector,
+}
+
+/// The triangle in the particle's frame with unit support, validated.
+pub(crate) struct Normalized {
+    /// `(vᵢ − x)/h`.
+    pub u: [Point; 3],
+}
+
+pub(crate) fn normalize(tri: &Triangle, x: Point, h: Real) -> Result<Normalized, IntegralError> {
+    const NAMES: [&str; 3] = ["tri[0]", "tri[1]", "tri[2]"];
+    for (c, what) in [(x.x, "x"), (x.y, "x")] {
+        if !c.is_finite() {
+            return Err(IntegralError::NonFiniteCoordinate { what, value: c });
+        }
+    }
+    for (v, what) in tri.vertices.iter().zip(NAMES) {
+        for c in [v.x, v.y] {
+            if !c.is_finite() {
+                return Err(IntegralError::NonFiniteCoordinate { what, value: c });
+            }
+        }
+    }
+    if !(h.is_finite() && h > 0.0) {
+        return Err(IntegralError::BadSupport { h });
+    }
+    let mut u = [Point::origin(); 3];
+    for (ui, v) in u.iter_mut().zip(&tri.vertices) {
+        // Shift first (exact when the coordinates are close), then scale once.
+        let rel = Vector::new(v.x - x.x, v.y - x.y);
+        *ui = Point::from(rel / h);
+        if !(ui.x.is_finite() && ui.y.is_finite()) {
+            return Err(IntegralError::Overflow);
+        }
+    }
+    Ok(Normalized { u })
+}
+
+fn primitives<K: Kernel>(n: &Normalized, terms: Terms) -> Option<Primitives> {
+    match classify::<K>(&n.u) {
+        Situation::Degenerate | Situation::Outside => None,
+        Situation::ContainsSupport => Some(Primitives::full_support::<K>()),
+        Situation::Crossing => Some(edge::triangle::<K>(&n.u, terms)),
+    }
+}
+
+/// `M0 = ∫_T W(x − x', h) dx'` only: the cheapest entry point (boundary density).
+///
+/// # Example
+/// ```
+/// use integrals::{Triangle, kernels::Wendland4};
+/// use nalgebra::Point2;
+/// let tri = Triangle::new(Point2::new(-5.0, -5.0), Point2::new(5.0, -5.0), Point2::new(0.0, 5.0));
+/// let m0 = integrals::value::<Wendland4>(&tri, Point2::new(0.0, -1.0), 0.5)?;
+/// assert_eq!(m0, 1.0); // the triangle contains the whole support
+/// # Ok::<(), integrals::IntegralError>(())
+/// ```
+pub fn value<K: Kernel>(tri: &Triangle, x: Point, h: Real) -> Result<Real, IntegralError> {
+    let n = normalize(tri, x, h)?;
+    Ok(primitives::<K>(&n, Terms::VALUE).map_or(0.0, |p| p.m0))
+}
+
+/// `M0` and `G0`: what a field that is constant over the triangle needs (e.g. boundary pressure
+/// with one value per triangle, paper eq. 53).
+pub fn value_and_gradient<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+) -> Result<ValueGradient, IntegralError> {
+    let n = normalize(tri, x, h)?;
+    Ok(match primitives::<K>(&n, Terms::VALUE_GRADIENT) {
+        None => ValueGradient {
+            value: 0.0,
+            gradient: Vector::zeros(),
+        },
+        Some(p) => ValueGradient {
+            value: p.m0,
+            gradient: p.g0 / h,
+        },
+    })
+}
+
+/// The full barycentric set: `Vᵢ`, `Gᵢ`, `M0`, `G0` (paper eqs. 23–26, all nine terms).
+///
+/// # Example
+/// ```
+/// use integrals::{Triangle, TriangleIntegrals, kernels::Wendland4};
+/// use nalgebra::Point2;
+/// let tri = Triangle::new(Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0));
+/// let r: TriangleIntegrals = integrals::integrate::<Wendland4>(&tri, Point2::new(0.2, 0.3), 0.5)?;
+/// let v = r.value_weights();
+/// assert!((v[0] + v[1] + v[2] - r.value()).abs() < 1e-15);
+/// # Ok::<(), integrals::IntegralError>(())
+/// ```
+pub fn integrate<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+) -> Result<TriangleIntegrals, IntegralError> {
+    let n = normalize(tri, x, h)?;
+    let Some(p) = primitives::<K>(&n, Terms::ALL) else {
+        return Ok(TriangleIntegrals::zero());
+    };
+    let u = n.u;
+    let area2 = (u[1] - u[0]).perp(&(u[2] - u[0]));
+    let mut v = [0.0; 3];
+    let mut g = [Vector::zeros(); 3];
+    for i in 0..3 {
+        let (a, b) = (u[(i + 1) % 3], u[(i + 2) % 3]);
+        // λᵢ(u) = αᵢ + βᵢ·u (DESIGN.md §1).
+        let alpha = a.coords.perp(&b.coords) / area2;
+        let w = a - b;
+        let beta = Vector::new(w.y, -w.x) / area2;
+        v[i] = alpha * p.m0 + beta.dot(&p.m1);
+        g[i] = (p.g0 * alpha + p.g1 * beta) / h;
+    }
+    Ok(TriangleIntegrals {
+        v,
+        g,
+        m0: p.m0,
+        g0: p.g0 / h,
+    })
+}

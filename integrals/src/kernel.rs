@@ -1,0 +1,85 @@
+//! The [`Kernel`] trait: what the `kernel!` macro generates for each declared kernel.
+//!
+//! # Zones and edge antiderivatives
+//!
+//! With the particle at the origin and unit support, the radial axis is cut into *zones*: zone
+//! `j < PIECES` is the annulus `BREAKPOINTS[j-1] ≤ r ≤ BREAKPOINTS[j]` (with `BREAKPOINTS[-1] = 0`,
+//! and `BREAKPOINTS[PIECES-1] = 1`), and zone `PIECES` is everything outside the support.
+//! In each zone the radial antiderivative `Φ_P(R) = ∫₀ᴿ f_P(r) r dr` of each primitive
+//! `P ∈ {M0, M1, G0, G1}` (DESIGN.md §1–2) is one polynomial in `R` (a constant outside).
+//!
+//! For an edge in its own frame (signed distance `d`, coordinate `s` along it,
+//! `ρ = √(d² + s²)`), the edge integrand `(d/ρ²)·Y(û)·Φ_P(ρ)` has the closed-form
+//! antiderivative `A(s, d, ρ) + T(d)·atan(s/d) + L(d)·ln(s + ρ)` in each zone.
+//! The `*_alg` functions evaluate the algebraic part `A` at one end of a sub-interval; the
+//! `*_trans` functions give the coefficients `[T(d), L(d)]` (functions of `d` only), which the
+//! runtime multiplies by carefully computed *differences* of `atan` and `ln`.
+//! Vector components are `(ν, e)` (edge normal, edge direction); the tensor `G1` gives
+//! `(νν, νe, ee)`.
+
+use crate::math::Real;
+
+/// Coefficients of the transcendental parts of an edge antiderivative: `[atan(s/d), ln(s + ρ)]`.
+pub type Trans = [Real; 2];
+
+/// Static description of a declared kernel (CLI, docs, JSON).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KernelInfo {
+    /// Lower-case name used by the CLI, e.g. `"wendland4"`.
+    pub name: &'static str,
+    /// The exact normalisation `C`, e.g. `"9/π"`.
+    pub normalization: &'static str,
+    /// `C` rounded once to the nearest `f64`.
+    pub normalization_f64: Real,
+    /// The pieces as declared.
+    pub pieces: &'static [PieceInfo],
+}
+
+/// One declared piece of a kernel shape.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PieceInfo {
+    /// Left end, exact text (`"0"`, `"1/2"`).
+    pub from: &'static str,
+    /// Right end, exact text.
+    pub to: &'static str,
+    /// `k(q)` on this piece as declared.
+    pub k: &'static str,
+    /// `k(q)` expanded in monomials, exact.
+    pub expanded: &'static str,
+}
+
+/// A compact, piecewise-polynomial SPH kernel with closed-form triangle integrals.
+///
+/// Implemented by the `kernel!` macro; not meant to be implemented by hand.
+pub trait Kernel: Copy + Default + core::fmt::Debug + Send + Sync + 'static {
+    /// Name, normalisation, pieces.
+    const INFO: KernelInfo;
+    /// Outer radius of each zone inside the support (ascending, the last is `1`).
+    const BREAKPOINTS: &'static [Real];
+    /// `Φ_P(1)` for `P = M0, M1, G0, G1` (the outside-zone constants).
+    const PHI_ONE: [Real; 4];
+    /// `π·Φ_G1(1)`: the whole support disc has `G1 = G1_DISC · I` (a rational, rounded once).
+    const G1_DISC: Real;
+
+    /// `w(q) = C·k(q)` on unit support (zero for `q ≥ 1`).
+    fn w(q: Real) -> Real;
+    /// `w'(q) = C·k'(q)` on unit support (zero for `q ≥ 1`).
+    fn dw(q: Real) -> Real;
+
+    /// Algebraic part of the `M0` edge antiderivative in `zone`.
+    fn m0_alg(zone: usize, s: Real, d: Real, rho: Real) -> Real;
+    /// Transcendental coefficients of the `M0` edge antiderivative in `zone`.
+    fn m0_trans(zone: usize, d: Real) -> Trans;
+    /// Algebraic part of the `M1` edge antiderivative, components `(ν, e)`.
+    fn m1_alg(zone: usize, s: Real, d: Real, rho: Real) -> [Real; 2];
+    /// Transcendental coefficients of `M1`, components `(ν, e)`.
+    fn m1_trans(zone: usize, d: Real) -> [Trans; 2];
+    /// Algebraic part of the `G0` edge antiderivative, components `(ν, e)`.
+    fn g0_alg(zone: usize, s: Real, d: Real, rho: Real) -> [Real; 2];
+    /// Transcendental coefficients of `G0`, components `(ν, e)`.
+    fn g0_trans(zone: usize, d: Real) -> [Trans; 2];
+    /// Algebraic part of the `G1` edge antiderivative, components `(νν, νe, ee)`.
+    fn g1_alg(zone: usize, s: Real, d: Real, rho: Real) -> [Real; 3];
+    /// Transcendental coefficients of `G1`, components `(νν, νe, ee)`.
+    fn g1_trans(zone: usize, d: Real) -> [Trans; 3];
+}

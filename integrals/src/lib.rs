@@ -1,0 +1,43 @@
+//! Exact boundary integrals of SPH kernels over triangles in 2D.
+//!
+//! Declare a kernel by its polynomial with [`kernel!`]; the macro derives, in exact rational
+//! arithmetic, the closed-form antiderivatives of every boundary sub-integral and emits them as
+//! Rust. At run time, [`integrate`] (and the cheaper [`value`] and [`value_and_gradient`])
+//! evaluates the integrals of one particle against one triangle.
+//!
+//! # Example
+//! ```
+//! use integrals::{Triangle, kernels::Wendland4};
+//! use nalgebra::Point2;
+//! let tri = Triangle::new(Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0));
+//! let r = integrals::integrate::<Wendland4>(&tri, Point2::new(0.2, 0.3), 0.5)?;
+//! println!("M0 = {}, G0 = {:?}", r.value(), r.gradient());
+//! # Ok::<(), integrals::IntegralError>(())
+//! ```
+
+extern crate self as integrals;
+
+pub mod catalog;
+pub mod edge;
+mod error;
+pub mod geometry;
+mod integrate;
+mod kernel;
+pub mod kernels;
+pub mod math;
+
+pub use error::IntegralError;
+pub use geometry::Triangle;
+pub use integrate::{integrate, value, value_and_gradient, TriangleIntegrals, ValueGradient};
+pub use kernel::{Kernel, KernelInfo, PieceInfo, Trans};
+
+/// Declares SPH kernels by their polynomial shape. Requires the `macros` feature (default).
+#[cfg(feature = "macros")]
+pub use integrals_macros::kernel;
+
+/// Items used by generated code; not part of the public API.
+#[doc(hidden)]
+pub mod __private {
+    pub use crate::kernel::{Kernel, KernelInfo, PieceInfo, Trans};
+    pub use crate::math::Real;
+}
