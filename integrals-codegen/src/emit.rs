@@ -6,9 +6,9 @@
 //! every map iterated here is a `BTreeMap`.
 
 use crate::derive::{KernelPlan, Primitive, Zone};
-use crate::edge_fan::{Antiderivative, Laurent};
+use crate::edge_fan::Antiderivative;
 use crate::poly::UPoly;
-use crate::rational::{display, display_over_pi, over_pi_to_f64, to_f64, Q};
+use crate::rational::{display, display_over_pi, over_pi_to_f64, pi_approx, to_f64, Q};
 use num_traits::Zero;
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
@@ -54,6 +54,19 @@ fn coeff(x: &Q, over_pi: bool) -> f64 {
     v.unwrap_or(f64::INFINITY)
 }
 
+/// `x` (or `x/π`) as `T::c(hi, lo)`: the nearest `f64`, plus the nearest `f64` to the rest.
+fn coef_t(x: &Q, over_pi: bool) -> TokenStream {
+    let exact = if over_pi { x / pi_approx() } else { x.clone() };
+    let hi = to_f64(&exact).unwrap_or(f64::INFINITY);
+    let lo = if hi.is_finite() {
+        to_f64(&(exact - Q::from_float(hi).unwrap_or_default())).unwrap_or(0.0)
+    } else {
+        0.0
+    };
+    let (h, l) = (lit(hi), lit(lo));
+    quote!(T::c(#h, #l))
+}
+
 /// `x^k` as a product (k ≥ 1), using `x2 = x·x` when `x2` is given.
 fn power(x: &TokenStream, x2: Option<&TokenStream>, k: u32) -> TokenStream {
     let mut factors = Vec::new();
@@ -75,7 +88,7 @@ fn power(x: &TokenStream, x2: Option<&TokenStream>, k: u32) -> TokenStream {
 /// Horner form of `Σ xᵉ · termₑ` over the given (sorted, distinct, non-negative) exponents.
 fn horner(x: &TokenStream, x2: Option<&TokenStream>, terms: &[(u32, TokenStream)]) -> TokenStream {
     let Some(((e_first, _), _)) = terms.split_first() else {
-        return quote!(0.0);
+        return quote!(T::from_f64(0.0));
     };
     // Build from the top: acc = t_last; acc = t_i + x^(e_{i+1}-e_i) * acc.
     let mut acc = terms[terms.len() - 1].1.clone();
@@ -94,11 +107,11 @@ fn horner(x: &TokenStream, x2: Option<&TokenStream>, terms: &[(u32, TokenStream)
 }
 
 /// A polynomial in `d` (non-negative exponents) in Horner form, `d²`-based when it has one parity.
-fn d_poly(l: &BTreeMap<i32, f64>) -> TokenStream {
+fn d_poly(l: &BTreeMap<i32, Q>) -> TokenStream {
     let terms: Vec<(u32, TokenStream)> = l
         .iter()
-        .filter(|(_, c)| **c != 0.0)
-        .map(|(k, c)| (*k as u32, lit(*c)))
+        .filter(|(_, c)| !c.is_zero())
+        .map(|(k, c)| (*k as u32, coef_t(c, true)))
         .collect();
     let one_parity = terms.windows(2).all(|w| (w[1].0 - w[0].0) % 2 == 0);
     let d = quote!(d);
@@ -106,22 +119,15 @@ fn d_poly(l: &BTreeMap<i32, f64>) -> TokenStream {
     horner(&d, one_parity.then_some(&d2), &terms)
 }
 
-fn laurent_f64(l: &Laurent) -> BTreeMap<i32, f64> {
-    l.iter().map(|(k, c)| (*k, coeff(c, true))).collect()
-}
-
 /// The algebraic part `Σ_m ρᵐ (P₀ₘ(d) + s P₁ₘ(d))` of an antiderivative.
 fn alg_tokens(anti: &Antiderivative) -> TokenStream {
     // m → (b → (a → coeff))
-    let mut by_m: BTreeMap<i32, [BTreeMap<i32, f64>; 2]> = BTreeMap::new();
+    let mut by_m: BTreeMap<i32, [BTreeMap<i32, Q>; 2]> = BTreeMap::new();
     for (t, c) in anti.alg.terms() {
-        let v = coeff(c, true);
-        if v != 0.0 {
-            by_m.entry(t.m).or_default()[t.b as usize].insert(t.a, v);
-        }
+        by_m.entry(t.m).or_default()[t.b as usize].insert(t.a, c.clone());
     }
     if by_m.is_empty() {
-        return quote!(0.0);
+        return quote!(T::from_f64(0.0));
     }
     let m_min = *by_m.keys().next().unwrap_or(&0);
     let terms: Vec<(u32, TokenStream)> = by_m
@@ -161,8 +167,8 @@ fn uses_ir(anti: &Antiderivative) -> bool {
 }
 
 fn trans_tokens(anti: &Antiderivative) -> TokenStream {
-    let t = d_poly(&laurent_f64(&anti.atan));
-    let l = d_poly(&laurent_f64(&anti.log));
+    let t = d_poly(&anti.atan);
+    let l = d_poly(&anti.log);
     quote!([#t, #l])
 }
 
@@ -181,12 +187,7 @@ fn zone_match(zones: &[Zone], arm: impl Fn(&Zone) -> TokenStream) -> TokenStream
     quote!(match zone { #(#arms,)* })
 }
 
-fn prim_fns(
-    plan: &KernelPlan,
-    prim: Primitive,
-    real: &TokenStream,
-    trans: &TokenStream,
-) -> TokenStream {
+fn prim_fns(plan: &KernelPlan, prim: Primitive, scalar: &TokenStream) -> TokenStream {
     let pi = prim as usize;
     let n = prim.components().len();
     let alg_name = format_ident!("{}_alg", prim.name());
@@ -195,7 +196,7 @@ fn prim_fns(
         let comps = &z.prims[pi];
         let ir = comps.iter().any(|c| uses_ir(&c.anti));
         let pre = if ir {
-            quote!(let ir = 1.0 / rho;)
+            quote!(let ir = T::from_f64(1.0) / rho;)
         } else {
             quote!()
         };
@@ -216,19 +217,19 @@ fn prim_fns(
         }
     });
     let (alg_ty, trans_ty) = if n == 1 {
-        (quote!(#real), quote!(#trans))
+        (quote!(T), quote!([T; 2]))
     } else {
         let n = Literal::usize_unsuffixed(n);
-        (quote!([#real; #n]), quote!([#trans; #n]))
+        (quote!([T; #n]), quote!([[T; 2]; #n]))
     };
     quote! {
         #[inline]
-        fn #alg_name(zone: usize, s: #real, d: #real, rho: #real) -> #alg_ty {
+        fn #alg_name<T: #scalar>(zone: usize, s: T, d: T, rho: T) -> #alg_ty {
             let d2 = d * d;
             #alg_body
         }
         #[inline]
-        fn #trans_name(zone: usize, d: #real) -> #trans_ty {
+        fn #trans_name<T: #scalar>(zone: usize, d: T) -> #trans_ty {
             let d2 = d * d;
             #trans_body
         }
@@ -296,7 +297,7 @@ pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
     let vis = &opts.vis;
     let ident = Ident::new(&plan.type_name, Span::call_site());
     let real = quote!(#krate::__private::Real);
-    let trans = quote!(#krate::__private::Trans);
+    let scalar = quote!(#krate::__private::Scalar);
     let doc_lines = docs(plan);
     let name = &plan.name;
     let norm_text = display_over_pi(&plan.normalization);
@@ -309,11 +310,15 @@ pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
         quote!(#krate::__private::PieceInfo { from: #from, to: #to, k: #text, expanded: #expanded })
     });
     let breakpoints = plan.pieces.iter().map(|p| lit(coeff(&p.to, false)));
+    let breakpoints_lo = plan.pieces.iter().map(|p| {
+        let hi = coeff(&p.to, false);
+        lit(to_f64(&(&p.to - Q::from_float(hi).unwrap_or_default())).unwrap_or(0.0))
+    });
     let phi_one = plan.phi_one.iter().map(|c| lit(coeff(c, true)));
     let g1_disc = lit(coeff(&plan.g1_disc, false));
     let w = piecewise_fn(plan, false);
     let dw = piecewise_fn(plan, true);
-    let prims = Primitive::ALL.map(|p| prim_fns(plan, p, &real, &trans));
+    let prims = Primitive::ALL.map(|p| prim_fns(plan, p, &scalar));
     quote! {
         #(#[doc = #doc_lines])*
         #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Hash)]
@@ -336,6 +341,7 @@ pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
                 pieces: &[#(#pieces),*],
             };
             const BREAKPOINTS: &'static [#real] = &[#(#breakpoints),*];
+            const BREAKPOINTS_LO: &'static [#real] = &[#(#breakpoints_lo),*];
             const PHI_ONE: [#real; 4] = [#(#phi_one),*];
             const G1_DISC: #real = #g1_disc;
 

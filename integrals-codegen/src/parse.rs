@@ -38,15 +38,15 @@
 //! * Empty input (`"empty kernel expression"`).
 //! * Decimals: `0.5` is rejected with a suggested fraction (`write 1/2 instead of 0.5`). A
 //!   fraction is just division of constants: `35/3`, `(1/2)`.
-//! * Any name other than `q`: `x`, `r`, `sqrt`, `exp`, `π` (`unknown name `sqrt`: a kernel is a
-//!   polynomial in `q``). The span covers only the name, so for `sqrt(q)` it is `sqrt`.
+//! * Any name other than `q`: `x`, `r`, `sqrt`, `exp`, `π` (``unknown name `sqrt`: a kernel is a
+//!   polynomial in `q` ``). The span covers only the name, so for `sqrt(q)` it is `sqrt`.
 //! * Exponents that are not constant non-negative integers (`q^-1`, `q^q`, `q^(1/2)`), or are
 //!   larger than [`MAX_EXPONENT`]. The exponent may be any constant expression with an integer
 //!   value, e.g. `q^(1+1)`. A decimal exponent like `q^0.5` gets the exponent message. Beware
 //!   that `q^1/2` is `(q¹)/2` by the usual precedence.
 //! * Division by anything that is not a non-zero constant. The divisor may be any constant
-//!   expression (`(1-q)/4`, `q/(2*3)`). `1/q` and `1/(1-q)` give `division by a polynomial in `q`
-//!   is not a polynomial`. `1/0` and `1/(1-1)` give `division by zero`. Whether a divisor is
+//!   expression (`(1-q)/4`, `q/(2*3)`). `1/q` and `1/(1-q)` give ``division by a polynomial in `q`
+//!   is not a polynomial``. `1/0` and `1/(1-1)` give `division by zero`. Whether a divisor is
 //!   constant depends on its *value*, so `1/(q-q+2)` is allowed.
 //! * Unbalanced parentheses (the span is the unmatched `(` or `)`), trailing tokens, and any other
 //!   character (the span is that character). Common look-alikes get a hint: superscripts (`q²`:
@@ -71,11 +71,11 @@ use std::ops::Range;
 /// The largest exponent allowed after `^`.
 pub const MAX_EXPONENT: u32 = 64;
 /// The largest degree in `q` allowed for the result or any intermediate value.
-pub const MAX_DEGREE: usize = 256;
+pub const MAX_DEGREE: usize = 128;
 /// The largest size of a coefficient allowed anywhere, in bits of numerator plus denominator
-/// (about 9,800 decimal digits).
-pub const MAX_BITS: u64 = 1 << 15;
-/// The deepest nesting of parentheses, signs and exponents allowed.
+/// (about 1,200 decimal digits).
+pub const MAX_BITS: u64 = 1 << 12;
+/// The deepest nesting of parentheses and exponents allowed.
 pub const MAX_NESTING: usize = 100;
 
 /// Why some text is not a valid kernel polynomial (or rational), and where.
@@ -1006,13 +1006,11 @@ mod tests {
         // Errors come in reading order: the `)` before the bad character.
         fails("1 + ) $", 4..5, "found `)`");
         // Size limits.
-        fails("(q^64)^5", 0..8, "degree in `q` would exceed 256");
-        fails(
-            "q^64 q^64 q^64 q^64 q",
-            0..21,
-            "degree in `q` would exceed 256",
-        );
-        fails("((2^64)^64)^64", 0..14, "would exceed 32768 bits");
+        fails("(q^64)^3", 0..8, "degree in `q` would exceed 128");
+        fails("q^64 q^64 q", 0..11, "degree in `q` would exceed 128");
+        fails("(2^64)^64", 0..9, "would exceed 4096 bits");
+        fails("1 + ((2^64)^64)^7", 5..14, "would exceed 4096 bits");
+        assert_eq!(parse("(q^64)^2"), UPoly::monomial(qi(1), 128));
         let deep = format!("{}q{}", "(".repeat(200), ")".repeat(200));
         let e = parse_polynomial(&deep).unwrap_err();
         assert!(e.message.contains("nested too deeply"), "{e}");
@@ -1105,24 +1103,6 @@ mod tests {
             let text = write_polynomial(&coeffs, star, spaced);
             let expected = UPoly::new(coeffs.iter().map(|&(n, d)| q(n, d)).collect());
             prop_assert_eq!(parse_polynomial(&text), Ok(expected), "{}", text);
-        }
-    }
-}
-#[cfg(test)]
-mod scratch {
-    #[test]
-    #[ignore]
-    fn timing() {
-        for t in [
-            "((12345678901234567890123456789/7+q/3)^64)^4",
-            "((1/3+q/7)^64)^4 ((1/3+q/7)^64)^4",
-            "((1+q)^64)^4",
-            "(((1/3+q/7)^64)^4)^1 (((1/11+q/13)^64)^4)",
-            "((2^64)^64)^7",
-        ] {
-            let s = std::time::Instant::now();
-            let r = super::parse_polynomial(t);
-            println!("{t}: {:?} {:?}", s.elapsed(), r.err());
         }
     }
 }

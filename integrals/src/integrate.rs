@@ -5,7 +5,8 @@
 //! and evaluates only the primitives its caller needs through the edge reduction of
 //! [`crate::edge`].
 
-use crate::edge::{self, Primitives, Terms};
+use crate::dd::DD;
+use crate::edge::{self, Primitives, Terms, V2};
 use crate::error::IntegralError;
 use crate::geometry::{classify, Situation, Triangle};
 use crate::kernel::Kernel;
@@ -74,11 +75,19 @@ pub struct ValueGradient {
 
 /// The triangle in the particle's frame with unit support, validated.
 pub(crate) struct Normalized {
-    /// `(vᵢ − x)/h`.
+    /// `(vᵢ − x)/h`, rounded to `f64` (for classification).
     pub u: [Point; 3],
+    /// `(vᵢ − x)/h` in double-double: the shift is exact, the division correctly rounded to
+    /// about 106 bits, so a tiny triangle keeps its shape.
+    pub u_dd: [V2<DD>; 3],
 }
 
-pub(crate) fn normalize(tri: &Triangle, x: Point, h: Real) -> Result<Normalized, IntegralError> {
+/// `Ok(None)` for an exactly degenerate triangle (every integral is exactly zero).
+pub(crate) fn normalize(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+) -> Result<Option<Normalized>, IntegralError> {
     const NAMES: [&str; 3] = ["tri[0]", "tri[1]", "tri[2]"];
     for (c, what) in [(x.x, "x"), (x.y, "x")] {
         if !c.is_finite() {
@@ -95,23 +104,28 @@ pub(crate) fn normalize(tri: &Triangle, x: Point, h: Real) -> Result<Normalized,
     if !(h.is_finite() && h > 0.0) {
         return Err(IntegralError::BadSupport { h });
     }
+    if tri.is_degenerate() {
+        return Ok(None);
+    }
     let mut u = [Point::origin(); 3];
-    for (ui, v) in u.iter_mut().zip(&tri.vertices) {
-        // Shift first (exact when the coordinates are close), then scale once.
-        let rel = Vector::new(v.x - x.x, v.y - x.y);
-        *ui = Point::from(rel / h);
-        if !(ui.x.is_finite() && ui.y.is_finite()) {
+    let mut u_dd = [[DD::ZERO; 2]; 3];
+    for ((ui, ud), v) in u.iter_mut().zip(u_dd.iter_mut()).zip(&tri.vertices) {
+        // Shift first (exactly, as a double-double), then scale once.
+        *ud = [DD::diff(v.x, x.x).div_f64(h), DD::diff(v.y, x.y).div_f64(h)];
+        *ui = Point::new(ud[0].to_f64(), ud[1].to_f64());
+        if !(ui.x.is_finite() && ui.y.is_finite() && ud[0].lo.is_finite() && ud[1].lo.is_finite()) {
             return Err(IntegralError::Overflow);
         }
     }
-    Ok(Normalized { u })
+    Ok(Some(Normalized { u, u_dd }))
 }
 
-fn primitives<K: Kernel>(n: &Normalized, terms: Terms) -> Option<Primitives> {
+fn primitives<K: Kernel>(n: &Option<Normalized>, terms: Terms) -> Option<Primitives<DD>> {
+    let n = n.as_ref()?;
     match classify::<K>(&n.u) {
         Situation::Degenerate | Situation::Outside => None,
         Situation::ContainsSupport => Some(Primitives::full_support::<K>()),
-        Situation::Crossing => Some(edge::triangle::<K>(&n.u, terms)),
+        Situation::Crossing => Some(edge::triangle::<K, DD>(&n.u_dd, terms)),
     }
 }
 
@@ -128,7 +142,7 @@ fn primitives<K: Kernel>(n: &Normalized, terms: Terms) -> Option<Primitives> {
 /// ```
 pub fn value<K: Kernel>(tri: &Triangle, x: Point, h: Real) -> Result<Real, IntegralError> {
     let n = normalize(tri, x, h)?;
-    Ok(primitives::<K>(&n, Terms::VALUE).map_or(0.0, |p| p.m0))
+    Ok(primitives::<K>(&n, Terms::VALUE).map_or(0.0, |p| p.m0.to_f64()))
 }
 
 /// `M0` and `G0`: what a field that is constant over the triangle needs (e.g. boundary pressure
@@ -145,8 +159,8 @@ pub fn value_and_gradient<K: Kernel>(
             gradient: Vector::zeros(),
         },
         Some(p) => ValueGradient {
-            value: p.m0,
-            gradient: p.g0 / h,
+            value: p.m0.to_f64(),
+            gradient: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
         },
     })
 }
@@ -169,26 +183,32 @@ pub fn integrate<K: Kernel>(
     h: Real,
 ) -> Result<TriangleIntegrals, IntegralError> {
     let n = normalize(tri, x, h)?;
-    let Some(p) = primitives::<K>(&n, Terms::ALL) else {
+    let (Some(p), Some(n)) = (primitives::<K>(&n, Terms::ALL), n) else {
         return Ok(TriangleIntegrals::zero());
     };
-    let u = n.u;
-    let area2 = (u[1] - u[0]).perp(&(u[2] - u[0]));
+    let u = n.u_dd;
+    let cross = |a: V2<DD>, b: V2<DD>| a[0] * b[1] - a[1] * b[0];
+    let area2 = cross(
+        [u[1][0] - u[0][0], u[1][1] - u[0][1]],
+        [u[2][0] - u[0][0], u[2][1] - u[0][1]],
+    );
     let mut v = [0.0; 3];
     let mut g = [Vector::zeros(); 3];
     for i in 0..3 {
         let (a, b) = (u[(i + 1) % 3], u[(i + 2) % 3]);
-        // λᵢ(u) = αᵢ + βᵢ·u (DESIGN.md §1).
-        let alpha = a.coords.perp(&b.coords) / area2;
-        let w = a - b;
-        let beta = Vector::new(w.y, -w.x) / area2;
-        v[i] = alpha * p.m0 + beta.dot(&p.m1);
-        g[i] = (p.g0 * alpha + p.g1 * beta) / h;
+        // λᵢ(u) = αᵢ + βᵢ·u (DESIGN.md §1), all in double-double.
+        let alpha = cross(a, b) / area2;
+        let beta = [(a[1] - b[1]) / area2, (b[0] - a[0]) / area2];
+        v[i] = (alpha * p.m0 + beta[0] * p.m1[0] + beta[1] * p.m1[1]).to_f64();
+        let [xx, xy, yy] = p.g1;
+        let gx = alpha * p.g0[0] + xx * beta[0] + xy * beta[1];
+        let gy = alpha * p.g0[1] + xy * beta[0] + yy * beta[1];
+        g[i] = Vector::new(gx.to_f64(), gy.to_f64()) / h;
     }
     Ok(TriangleIntegrals {
         v,
         g,
-        m0: p.m0,
-        g0: p.g0 / h,
+        m0: p.m0.to_f64(),
+        g0: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
     })
 }

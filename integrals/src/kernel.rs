@@ -18,9 +18,7 @@
 //! `(νν, νe, ee)`.
 
 use crate::math::Real;
-
-/// Coefficients of the transcendental parts of an edge antiderivative: `[atan(s/d), ln(s + ρ)]`.
-pub type Trans = [Real; 2];
+use crate::scalar::Scalar;
 
 /// Static description of a declared kernel (CLI, docs, JSON).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,6 +54,8 @@ pub trait Kernel: Copy + Default + core::fmt::Debug + Send + Sync + 'static {
     const INFO: KernelInfo;
     /// Outer radius of each zone inside the support (ascending, the last is `1`).
     const BREAKPOINTS: &'static [Real];
+    /// The rounding errors of [`Kernel::BREAKPOINTS`] (`1/3 = hi + lo`), for double-double use.
+    const BREAKPOINTS_LO: &'static [Real];
     /// `Φ_P(1)` for `P = M0, M1, G0, G1` (the outside-zone constants).
     const PHI_ONE: [Real; 4];
     /// `π·Φ_G1(1)`: the whole support disc has `G1 = G1_DISC · I` (a rational, rounded once).
@@ -67,19 +67,19 @@ pub trait Kernel: Copy + Default + core::fmt::Debug + Send + Sync + 'static {
     fn dw(q: Real) -> Real;
 
     /// Algebraic part of the `M0` edge antiderivative in `zone`.
-    fn m0_alg(zone: usize, s: Real, d: Real, rho: Real) -> Real;
-    /// Transcendental coefficients of the `M0` edge antiderivative in `zone`.
-    fn m0_trans(zone: usize, d: Real) -> Trans;
+    fn m0_alg<T: Scalar>(zone: usize, s: T, d: T, rho: T) -> T;
+    /// Transcendental coefficients `[atan, ln]` of the `M0` edge antiderivative in `zone`.
+    fn m0_trans<T: Scalar>(zone: usize, d: T) -> [T; 2];
     /// Algebraic part of the `M1` edge antiderivative, components `(ν, e)`.
-    fn m1_alg(zone: usize, s: Real, d: Real, rho: Real) -> [Real; 2];
+    fn m1_alg<T: Scalar>(zone: usize, s: T, d: T, rho: T) -> [T; 2];
     /// Transcendental coefficients of `M1`, components `(ν, e)`.
-    fn m1_trans(zone: usize, d: Real) -> [Trans; 2];
+    fn m1_trans<T: Scalar>(zone: usize, d: T) -> [[T; 2]; 2];
     /// Algebraic part of the `G0` edge antiderivative, components `(ν, e)`.
-    fn g0_alg(zone: usize, s: Real, d: Real, rho: Real) -> [Real; 2];
+    fn g0_alg<T: Scalar>(zone: usize, s: T, d: T, rho: T) -> [T; 2];
     /// Transcendental coefficients of `G0`, components `(ν, e)`.
-    fn g0_trans(zone: usize, d: Real) -> [Trans; 2];
+    fn g0_trans<T: Scalar>(zone: usize, d: T) -> [[T; 2]; 2];
     /// Algebraic part of the `G1` edge antiderivative, components `(νν, νe, ee)`.
-    fn g1_alg(zone: usize, s: Real, d: Real, rho: Real) -> [Real; 3];
+    fn g1_alg<T: Scalar>(zone: usize, s: T, d: T, rho: T) -> [T; 3];
     /// Transcendental coefficients of `G1`, components `(νν, νe, ee)`.
-    fn g1_trans(zone: usize, d: Real) -> [Trans; 3];
+    fn g1_trans<T: Scalar>(zone: usize, d: T) -> [[T; 2]; 3];
 }

@@ -18,18 +18,22 @@
 extern crate self as integrals;
 
 pub mod catalog;
+pub mod dd;
 pub mod edge;
 mod error;
 pub mod geometry;
 mod integrate;
+pub mod jsonl;
 mod kernel;
 pub mod kernels;
 pub mod math;
+pub mod quadrature;
+pub mod scalar;
 
 pub use error::IntegralError;
 pub use geometry::Triangle;
 pub use integrate::{integrate, value, value_and_gradient, TriangleIntegrals, ValueGradient};
-pub use kernel::{Kernel, KernelInfo, PieceInfo, Trans};
+pub use kernel::{Kernel, KernelInfo, PieceInfo};
 
 /// Declares SPH kernels by their polynomial shape. Requires the `macros` feature (default).
 #[cfg(feature = "macros")]
@@ -38,6 +42,7 @@ pub use integrals_macros::kernel;
 /// Items used by generated code; not part of the public API.
 #[doc(hidden)]
 pub mod __private {
-    pub use crate::kernel::{Kernel, KernelInfo, PieceInfo, Trans};
+    pub use crate::kernel::{Kernel, KernelInfo, PieceInfo};
     pub use crate::math::Real;
+    pub use crate::scalar::Scalar;
 }

@@ -19,10 +19,17 @@ impl Triangle {
         }
     }
 
-    /// Twice the signed area (positive for counter-clockwise vertices).
+    /// Twice the signed area (positive for counter-clockwise vertices), rounded.
     pub fn signed_area2(&self) -> Real {
         let [a, b, c] = self.vertices;
         (b - a).perp(&(c - a))
+    }
+
+    /// Whether the three vertices are exactly collinear (or repeated), decided exactly on the
+    /// given `f64` coordinates (Shewchuk's adaptive orientation predicate).
+    pub fn is_degenerate(&self) -> bool {
+        let [a, b, c] = self.vertices.map(|v| robust::Coord { x: v.x, y: v.y });
+        robust::orient2d(a, b, c) == 0.0
     }
 }
 

@@ -1,0 +1,355 @@
+//! Double-double arithmetic: an unevaluated sum `hi + lo` of two `f64`s, about 106 bits.
+//!
+//! The closed forms of an edge are sums of terms much larger than their result (kernels in the
+//! monomial basis have large alternating coefficients, DESIGN.md §3), so the runtime evaluates
+//! them in double-double and rounds once at the end. The algorithms are the classical ones of
+//! Dekker (1971) and Knuth, as collected by Hida, Li & Bailey, "Library for double-double and
+//! quad-double arithmetic" (2001); the transcendental functions refine an `f64` first guess by
+//! one Newton step, which doubles its number of correct digits.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// A double-double number `hi + lo` with `|lo| ≤ ulp(hi)/2`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DD {
+    /// Leading part.
+    pub hi: f64,
+    /// Trailing part.
+    pub lo: f64,
+}
+
+#[inline]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+#[inline]
+fn quick_two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    (s, b - (s - a))
+}
+
+#[inline]
+fn split(a: f64) -> (f64, f64) {
+    const SPLITTER: f64 = 134_217_729.0; // 2^27 + 1
+    let t = SPLITTER * a;
+    let hi = t - (t - a);
+    (hi, a - hi)
+}
+
+/// `a·b` exactly, as `(p, e)` with `p = fl(a·b)`.
+#[inline]
+fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    let p = a * b;
+    if cfg!(target_feature = "fma") {
+        (p, a.mul_add(b, -p))
+    } else {
+        let (ah, al) = split(a);
+        let (bh, bl) = split(b);
+        (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
+    }
+}
+
+impl DD {
+    /// Zero.
+    pub const ZERO: DD = DD { hi: 0.0, lo: 0.0 };
+    /// One.
+    pub const ONE: DD = DD { hi: 1.0, lo: 0.0 };
+    /// π.
+    pub const PI: DD = DD {
+        hi: std::f64::consts::PI,
+        lo: 1.224_646_799_147_353_2e-16,
+    };
+    /// π/2.
+    pub const FRAC_PI_2: DD = DD {
+        hi: std::f64::consts::FRAC_PI_2,
+        lo: 6.123_233_995_736_766e-17,
+    };
+    /// ln 2.
+    pub const LN_2: DD = DD {
+        hi: std::f64::consts::LN_2,
+        lo: 2.319_046_813_846_299_6e-17,
+    };
+
+    /// `hi + lo` from two parts that are already normalised (as emitted by the code generator).
+    #[inline]
+    pub const fn new(hi: f64, lo: f64) -> DD {
+        DD { hi, lo }
+    }
+
+    /// The exact value of `a`.
+    #[inline]
+    pub const fn from_f64(a: f64) -> DD {
+        DD { hi: a, lo: 0.0 }
+    }
+
+    /// `a − b` exactly.
+    #[inline]
+    pub fn diff(a: f64, b: f64) -> DD {
+        let (s, e) = two_sum(a, -b);
+        DD { hi: s, lo: e }
+    }
+
+    /// `a·b` exactly.
+    #[inline]
+    pub fn prod(a: f64, b: f64) -> DD {
+        let (p, e) = two_prod(a, b);
+        DD { hi: p, lo: e }
+    }
+
+    /// Rounded to the nearest `f64` (up to one rounding of `hi + lo`).
+    #[inline]
+    pub fn to_f64(self) -> f64 {
+        self.hi + self.lo
+    }
+
+    /// `|self|`.
+    #[inline]
+    pub fn abs(self) -> DD {
+        if self.hi < 0.0 {
+            -self
+        } else {
+            self
+        }
+    }
+
+    /// `self · 2ᵏ` for a small power of two factor `f` (exact).
+    #[inline]
+    pub fn scale(self, f: f64) -> DD {
+        DD {
+            hi: self.hi * f,
+            lo: self.lo * f,
+        }
+    }
+
+    /// `self · b` for an `f64` `b`.
+    #[inline]
+    pub fn mul_f64(self, b: f64) -> DD {
+        let (p, e) = two_prod(self.hi, b);
+        let e = e + self.lo * b;
+        let (hi, lo) = quick_two_sum(p, e);
+        DD { hi, lo }
+    }
+
+    /// `self / b` for an `f64` `b`.
+    #[inline]
+    pub fn div_f64(self, b: f64) -> DD {
+        let q1 = self.hi / b;
+        let r = self - DD::prod(q1, b);
+        let q2 = r.hi / b;
+        let r = r - DD::prod(q2, b);
+        let q3 = r.hi / b;
+        let (hi, lo) = quick_two_sum(q1, q2);
+        DD { hi, lo } + DD::from_f64(q3)
+    }
+
+    /// `√self` (zero for non-positive input).
+    pub fn sqrt(self) -> DD {
+        if self.hi <= 0.0 {
+            return DD::ZERO;
+        }
+        let y = self.hi.sqrt();
+        let r = self - DD::prod(y, y);
+        let (hi, lo) = quick_two_sum(y, r.hi / (2.0 * y));
+        DD { hi, lo }
+    }
+
+    /// `eˢᵉˡᶠ`, for `|self| < 700`.
+    pub fn exp(self) -> DD {
+        if self.hi > 709.0 {
+            return DD::from_f64(f64::INFINITY);
+        }
+        if self.hi < -745.0 {
+            return DD::ZERO;
+        }
+        // self = k ln2 + r, |r| ≤ ln2/2; then e^r = (e^(r/512))^512 with a Taylor series.
+        let k = (self.hi / std::f64::consts::LN_2).round();
+        let r = (self - DD::LN_2.mul_f64(k)).scale(1.0 / 512.0);
+        let mut term = r;
+        let mut sum = r;
+        for n in 2..=12 {
+            term = (term * r).div_f64(n as f64);
+            sum = sum + term;
+            if term.hi.abs() < 1e-34 {
+                break;
+            }
+        }
+        // (1 + s)^2 − 1 = s (2 + s), nine times, keeping the small part exact.
+        for _ in 0..9 {
+            sum = sum * (sum + DD::from_f64(2.0));
+        }
+        (sum + DD::ONE).scale(2f64.powi(k as i32))
+    }
+
+    /// `ln self` for `self > 0`.
+    pub fn ln(self) -> DD {
+        let y = DD::from_f64(self.hi.ln());
+        // One Newton step for exp(y) = x: y ← y + x·e^(−y) − 1.
+        y + self * (-y).exp() - DD::ONE
+    }
+
+    /// `(sin θ, cos θ)` for `|θ| ≤ π` (reduced to `|r| ≤ π/4` by quarter turns).
+    pub fn sin_cos(self) -> (DD, DD) {
+        let j = (self.hi / std::f64::consts::FRAC_PI_2).round();
+        let r = self - DD::FRAC_PI_2.mul_f64(j);
+        let r2 = r * r;
+        // Taylor series, |r| ≤ π/4: 13 terms reach 1e-33.
+        let mut s = r;
+        let mut c = DD::ONE;
+        let mut ts = r;
+        let mut tc = DD::ONE;
+        for n in 1..=13 {
+            let k = 2.0 * n as f64;
+            ts = -(ts * r2).div_f64(k * (k + 1.0));
+            tc = -(tc * r2).div_f64((k - 1.0) * k);
+            s = s + ts;
+            c = c + tc;
+        }
+        match (j as i64).rem_euclid(4) {
+            0 => (s, c),
+            1 => (c, -s),
+            2 => (-s, -c),
+            _ => (-c, s),
+        }
+    }
+
+    /// `atan2(y, x)` in `(−π, π]`.
+    pub fn atan2(y: DD, x: DD) -> DD {
+        if y.hi == 0.0 && x.hi == 0.0 {
+            return DD::ZERO;
+        }
+        let t0 = DD::from_f64(y.hi.atan2(x.hi));
+        let (s, c) = t0.sin_cos();
+        // θ = θ₀ + atan((y cos θ₀ − x sin θ₀)/(x cos θ₀ + y sin θ₀)); the argument is O(ε).
+        let num = y * c - x * s;
+        let den = x * c + y * s;
+        t0 + num / den
+    }
+
+    /// Whether `self < other`.
+    #[inline]
+    pub fn lt(self, other: DD) -> bool {
+        self.hi < other.hi || (self.hi == other.hi && self.lo < other.lo)
+    }
+}
+
+impl Add for DD {
+    type Output = DD;
+    #[inline]
+    fn add(self, b: DD) -> DD {
+        let (s, e) = two_sum(self.hi, b.hi);
+        let (t, f) = two_sum(self.lo, b.lo);
+        let e = e + t;
+        let (s, e) = quick_two_sum(s, e);
+        let e = e + f;
+        let (hi, lo) = quick_two_sum(s, e);
+        DD { hi, lo }
+    }
+}
+
+impl Sub for DD {
+    type Output = DD;
+    #[inline]
+    fn sub(self, b: DD) -> DD {
+        self + (-b)
+    }
+}
+
+impl Neg for DD {
+    type Output = DD;
+    #[inline]
+    fn neg(self) -> DD {
+        DD {
+            hi: -self.hi,
+            lo: -self.lo,
+        }
+    }
+}
+
+impl Mul for DD {
+    type Output = DD;
+    #[inline]
+    fn mul(self, b: DD) -> DD {
+        let (p, e) = two_prod(self.hi, b.hi);
+        let e = e + (self.hi * b.lo + self.lo * b.hi);
+        let (hi, lo) = quick_two_sum(p, e);
+        DD { hi, lo }
+    }
+}
+
+impl Div for DD {
+    type Output = DD;
+    #[inline]
+    fn div(self, b: DD) -> DD {
+        let q1 = self.hi / b.hi;
+        let r = self - b.mul_f64(q1);
+        let q2 = r.hi / b.hi;
+        let r = r - b.mul_f64(q2);
+        let q3 = r.hi / b.hi;
+        let (hi, lo) = quick_two_sum(q1, q2);
+        DD { hi, lo } + DD::from_f64(q3)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: DD, b: DD, tol: f64) -> bool {
+        (a - b).to_f64().abs() <= tol * b.to_f64().abs().max(1e-300)
+    }
+
+    #[test]
+    fn arithmetic_identities_hold_to_double_double_precision() {
+        let third = DD::ONE / DD::from_f64(3.0);
+        assert!(close(third * DD::from_f64(3.0), DD::ONE, 1e-31));
+        let two = DD::from_f64(2.0);
+        let r = two.sqrt();
+        assert!(close(r * r, two, 1e-31));
+        assert_eq!(DD::from_f64(0.0).sqrt(), DD::ZERO);
+    }
+
+    #[test]
+    fn exp_and_ln_are_inverse_and_match_known_values() {
+        // e = 2.718281828459045235360287471352662497757...
+        let e = DD::ONE.exp();
+        assert!(close(
+            e,
+            DD::new(2.718_281_828_459_045, 1.445_646_891_729_250_2e-16),
+            1e-31
+        ));
+        for x in [1e-8, 0.3, 1.0, 2.5, 17.0, 1e5] {
+            let v = DD::from_f64(x);
+            // exp amplifies the absolute error of ln x by x: relative 1e-32 · |ln x| ≤ 2e-30.
+            assert!(close(v.ln().exp(), v, 4e-30), "{x}");
+        }
+        assert!(close(DD::from_f64(2.0).ln(), DD::LN_2, 1e-31));
+    }
+
+    #[test]
+    fn atan2_matches_exact_angles() {
+        // atan2(1, 1) = π/4; atan2(1, 0) = π/2; atan2(0, −1) = π; atan2(√3, 1) = π/3.
+        let one = DD::ONE;
+        assert!(close(DD::atan2(one, one), DD::PI.scale(0.25), 1e-31));
+        assert!(close(DD::atan2(one, DD::ZERO), DD::FRAC_PI_2, 1e-31));
+        assert!(close(DD::atan2(DD::ZERO, -one), DD::PI, 1e-31));
+        let s3 = DD::from_f64(3.0).sqrt();
+        assert!(close(DD::atan2(s3, one), DD::PI / DD::from_f64(3.0), 1e-31));
+        assert!(close(
+            DD::atan2(-s3, -one),
+            -(DD::PI * DD::from_f64(2.0) / DD::from_f64(3.0)),
+            1e-31
+        ));
+    }
+
+    #[test]
+    fn sin_cos_pythagoras() {
+        for x in [0.1, 0.7, 1.5, 2.9, -3.1] {
+            let (s, c) = DD::from_f64(x).sin_cos();
+            assert!(close(s * s + c * c, DD::ONE, 1e-31), "{x}");
+            assert!((s.to_f64() - x.sin()).abs() < 1e-15);
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! The `integrals eval` engine (JSON lines in, JSON lines out).

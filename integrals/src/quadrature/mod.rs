@@ -1,0 +1,598 @@
+//! Reference quadrature: the same integrals as [`crate::integrate`], computed numerically and
+//! independently of the closed forms.
+//!
+//! Only the kernel's point values [`Kernel::w`], [`Kernel::dw`] and its
+//! [`Kernel::BREAKPOINTS`] are used — none of the generated antiderivatives, none of the edge
+//! reduction, and none of the barycentric algebra (`Vᵢ = αᵢ M0 + βᵢ·M1`, …): every output is
+//! integrated directly from its definition (DESIGN.md §1),
+//! ```text
+//! Vᵢ   = ∫_T λᵢ W          M0 = ∫_T W          (λᵢ evaluated pointwise from sub-triangle areas)
+//! h·Gᵢ = ∫_T λᵢ h∇ₓW       h·G0 = ∫_T h∇ₓW     ∇ₓW(x − x') = C/h³ k'(r/h) (x − x')/r
+//! ```
+//! `M0` and `G0` are integrated as quantities of their own, not summed from the weights.
+//!
+//! # Method
+//! Normalised coordinates `u = (x' − x)/h` (particle at the origin, unit support), then polar
+//! coordinates `u = r (cos θ, sin θ)` about the particle:
+//! ```text
+//! ∫_T f(u) du = ∫ dθ ∫_{r_lo(θ)}^{r_hi(θ)} f(r e(θ)) r dr,     r_hi ≤ 1 (support)
+//! ```
+//! where `[r_lo(θ), r_hi(θ)]` is the chord of the ray in direction `θ` through the triangle,
+//! from the three half-plane constraints (`r_lo > 0` when the particle is outside the triangle,
+//! `0` when it is inside or on its boundary).
+//! - The full circle of directions is cut into angular panels at every vertex direction and at
+//!   every direction where an edge's line crosses the support circle or a breakpoint circle.
+//!   Inside a panel the chord ends are analytic functions of `θ` and the set of circles between
+//!   them does not change.
+//! - In `r`, each chord is cut at the breakpoint circles; on each piece the integrand is a
+//!   polynomial (`w` times the linear `λᵢ` times `r`), integrated exactly by Gauss–Legendre of
+//!   order [`Options::r_order`] (exact for kernel pieces of degree `≤ 2·r_order − 3`).
+//! - In `θ`, each panel is integrated by Gauss–Legendre of order [`Options::theta_order`] with
+//!   adaptive bisection: a panel is accepted when the two halves agree with the whole to
+//!   [`Options::tol`] relative to the panel's own `∫|W| + h∫|∇W|`, else both halves are refined,
+//!   down to [`Options::max_depth`] levels (or until [`Options::max_evaluations`] rays).
+//!   Angles inside a panel are offsets from the panel's first direction (a unit vector), so tiny
+//!   angular ranges keep their relative precision.
+//!
+//! # Accuracy
+//! About `1e-16…1e-15` absolute (on `V` and `h·G`) on ordinary triangles; see
+//! `tests/tests/quadrature_vs_fixtures.rs` for the measured errors per fixture category. Tiny
+//! triangles far from the particle lose relative accuracy: the chord `r_hi − r_lo` is a
+//! difference of two `O(|u|)` numbers, so the relative error is about `1e-16·|u|/diameter`.
+//!
+//! # Example
+//! ```
+//! use integrals::{Triangle, kernels::Wendland4, quadrature};
+//! use nalgebra::Point2;
+//! let tri = Triangle::new(Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0));
+//! let x = Point2::new(0.2, 0.3);
+//! let q = quadrature::integrate::<Wendland4>(&tri, x, 0.5, 1e-15)?;
+//! let r = integrals::integrate::<Wendland4>(&tri, x, 0.5)?;
+//! assert!((q.value() - r.value()).abs() < 1e-14);
+//! assert!(q.converged);
+//! # Ok::<(), integrals::IntegralError>(())
+//! ```
+
+pub mod gauss_legendre;
+
+use crate::error::IntegralError;
+use crate::geometry::Triangle;
+use crate::kernel::Kernel;
+use crate::math::{Point, Real, Vector};
+use gauss_legendre::Rule;
+
+/// Integrals of one particle against one triangle computed by [quadrature](self).
+///
+/// Same quantities and units as [`crate::TriangleIntegrals`], plus the absolute integrals used
+/// by the scaled error measures of DESIGN.md §3 and diagnostics of the quadrature.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Reference {
+    /// `Vᵢ = ∫_T λᵢ W` (dimensionless), one per vertex as given.
+    pub v: [Real; 3],
+    /// `Gᵢ = ∫_T λᵢ ∇ₓW` (units 1/h), one per vertex as given.
+    pub g: [Vector; 3],
+    /// `M0 = ∫_T W`, integrated on its own.
+    pub m0: Real,
+    /// `G0 = ∫_T ∇ₓW` (units 1/h), integrated on its own.
+    pub g0: Vector,
+    /// `∫_T |W|`.
+    pub abs_v: Real,
+    /// `∫_T |∇ₓW|` (units 1/h).
+    pub abs_g: Real,
+    /// Sum over accepted angular panels of the largest component difference between the panel
+    /// and its two halves (dimensionless: `V` and `h·G`). A pessimistic error bound in smooth
+    /// cases; `0` for [`polar_gauss`] (no estimate).
+    pub error_estimate: Real,
+    /// Number of angular panels finally integrated.
+    pub panels: usize,
+    /// Number of rays (angular nodes) evaluated.
+    pub rays: usize,
+    /// `false` if some panel hit [`Options::max_depth`] or the evaluation budget before meeting
+    /// the tolerance.
+    pub converged: bool,
+}
+
+impl Reference {
+    /// `Vᵢ`, as [`crate::TriangleIntegrals::value_weights`].
+    pub fn value_weights(&self) -> [Real; 3] {
+        self.v
+    }
+    /// `Gᵢ`, as [`crate::TriangleIntegrals::gradient_weights`].
+    pub fn gradient_weights(&self) -> [Vector; 3] {
+        self.g
+    }
+    /// `M0`, as [`crate::TriangleIntegrals::value`].
+    pub fn value(&self) -> Real {
+        self.m0
+    }
+    /// `G0`, as [`crate::TriangleIntegrals::gradient`].
+    pub fn gradient(&self) -> Vector {
+        self.g0
+    }
+
+    fn zero() -> Self {
+        Reference {
+            v: [0.0; 3],
+            g: [Vector::zeros(); 3],
+            m0: 0.0,
+            g0: Vector::zeros(),
+            abs_v: 0.0,
+            abs_g: 0.0,
+            error_estimate: 0.0,
+            panels: 0,
+            rays: 0,
+            converged: true,
+        }
+    }
+}
+
+/// Parameters of the adaptive quadrature.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// Relative acceptance tolerance of an angular panel (against the panel's
+    /// `∫|W| + h∫|∇W|`). Values below `4·f64::EPSILON` are raised to it (rounding noise).
+    pub tol: Real,
+    /// Gauss–Legendre order in `θ` per panel.
+    pub theta_order: usize,
+    /// Gauss–Legendre order in `r` per radial piece.
+    pub r_order: usize,
+    /// Maximum bisection depth of a panel.
+    pub max_depth: u32,
+    /// Budget of rays for one triangle; refinement stops (with `converged = false`) beyond it.
+    pub max_evaluations: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            tol: 1e-15,
+            theta_order: 20,
+            r_order: 16,
+            max_depth: 52,
+            max_evaluations: 2_000_000,
+        }
+    }
+}
+
+/// Adaptive reference quadrature with tolerance `tol` (see [`Options`]; the other options
+/// default). Invalid input gives the same errors as [`crate::integrate`].
+pub fn integrate<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    tol: Real,
+) -> Result<Reference, IntegralError> {
+    integrate_with::<K>(
+        tri,
+        x,
+        h,
+        &Options {
+            tol,
+            ..Options::default()
+        },
+    )
+}
+
+/// Adaptive reference quadrature with explicit [`Options`].
+pub fn integrate_with<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    opts: &Options,
+) -> Result<Reference, IntegralError> {
+    let u = normalize(tri, x, h)?;
+    let Some(setup) = Setup::<K>::new(u, opts.theta_order, opts.r_order) else {
+        return Ok(Reference::zero());
+    };
+    let mut st = State {
+        tol: opts.tol.max(4.0 * Real::EPSILON),
+        max_depth: opts.max_depth,
+        max_evaluations: opts.max_evaluations,
+        rays: 0,
+        panels: 0,
+        err: 0.0,
+        converged: true,
+    };
+    let mut acc = [0.0; N];
+    for p in setup.panels() {
+        let whole = setup.panel(&p, 0.0, p.delta);
+        st.rays += setup.theta.order();
+        let part = setup.adapt(&p, 0.0, p.delta, &whole, 0, &mut st);
+        add(&mut acc, &part);
+    }
+    let mut r = finish(&acc, h);
+    r.error_estimate = st.err;
+    r.panels = st.panels;
+    r.rays = st.rays;
+    r.converged = st.converged;
+    Ok(r)
+}
+
+/// Fixed-order quadrature, no adaptivity: each angular panel (split as described in the
+/// [module docs](self)) gets one Gauss–Legendre rule of `theta_order` points, each radial piece
+/// one of `r_order` points. For speed-versus-error studies; `error_estimate` is 0.
+///
+/// Panics if an order is 0 or above [`gauss_legendre::MAX_ORDER`].
+pub fn polar_gauss<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    theta_order: usize,
+    r_order: usize,
+) -> Result<Reference, IntegralError> {
+    let u = normalize(tri, x, h)?;
+    let Some(setup) = Setup::<K>::new(u, theta_order, r_order) else {
+        return Ok(Reference::zero());
+    };
+    let mut acc = [0.0; N];
+    let mut panels = 0;
+    for p in setup.panels() {
+        add(&mut acc, &setup.panel(&p, 0.0, p.delta));
+        panels += 1;
+    }
+    let mut r = finish(&acc, h);
+    r.panels = panels;
+    r.rays = panels * theta_order;
+    Ok(r)
+}
+
+/// Components accumulated along the way: `V₀..V₂`, `h·G` (6), `M0`, `h·G0` (2), `∫|W|`,
+/// `h∫|∇W|`.
+const N: usize = 14;
+const IV: usize = 0;
+const IG: usize = 3;
+const IM0: usize = 9;
+const IG0: usize = 10;
+const IABSV: usize = 12;
+const IABSG: usize = 13;
+
+fn add(acc: &mut [Real; N], x: &[Real; N]) {
+    for (a, b) in acc.iter_mut().zip(x) {
+        *a += b;
+    }
+}
+
+fn finish(acc: &[Real; N], h: Real) -> Reference {
+    let mut r = Reference::zero();
+    for i in 0..3 {
+        r.v[i] = acc[IV + i];
+        r.g[i] = Vector::new(acc[IG + 2 * i], acc[IG + 2 * i + 1]) / h;
+    }
+    r.m0 = acc[IM0];
+    r.g0 = Vector::new(acc[IG0], acc[IG0 + 1]) / h;
+    r.abs_v = acc[IABSV];
+    r.abs_g = acc[IABSG] / h;
+    r
+}
+
+/// `(vᵢ − x)/h`, validated like [`crate::integrate`] (own implementation).
+fn normalize(tri: &Triangle, x: Point, h: Real) -> Result<[Point; 3], IntegralError> {
+    if !x.x.is_finite() {
+        return Err(IntegralError::NonFiniteCoordinate {
+            what: "x",
+            value: x.x,
+        });
+    }
+    if !x.y.is_finite() {
+        return Err(IntegralError::NonFiniteCoordinate {
+            what: "x",
+            value: x.y,
+        });
+    }
+    const NAMES: [&str; 3] = ["tri[0]", "tri[1]", "tri[2]"];
+    for (v, what) in tri.vertices.iter().zip(NAMES) {
+        for value in [v.x, v.y] {
+            if !value.is_finite() {
+                return Err(IntegralError::NonFiniteCoordinate { what, value });
+            }
+        }
+    }
+    if !(h.is_finite() && h > 0.0) {
+        return Err(IntegralError::BadSupport { h });
+    }
+    let mut u = [Point::origin(); 3];
+    for (ui, v) in u.iter_mut().zip(&tri.vertices) {
+        *ui = Point::new((v.x - x.x) / h, (v.y - x.y) / h);
+        if !(ui.x.is_finite() && ui.y.is_finite()) {
+            return Err(IntegralError::Overflow);
+        }
+    }
+    Ok(u)
+}
+
+fn cross(a: Vector, b: Vector) -> Real {
+    a.x * b.y - a.y * b.x
+}
+
+/// One angular panel: directions `base·cos φ + perp·sin φ` for `φ ∈ [0, delta]`.
+#[derive(Debug, Clone, Copy)]
+struct Panel {
+    base: Vector,
+    perp: Vector,
+    delta: Real,
+}
+
+struct State {
+    tol: Real,
+    max_depth: u32,
+    max_evaluations: usize,
+    rays: usize,
+    panels: usize,
+    err: Real,
+    converged: bool,
+}
+
+/// The triangle in normalised coordinates, ready for rays.
+struct Setup<K> {
+    /// Vertices as given.
+    u: [Vector; 3],
+    /// Twice the signed area, as given.
+    area2: Real,
+    /// Per edge of the counter-clockwise triangle: outward unit normal `n` and `c = n·p`;
+    /// the triangle is `{u : n·u ≤ c}` for all three.
+    edges: [(Vector, Real); 3],
+    theta: &'static Rule,
+    r: &'static Rule,
+    _k: std::marker::PhantomData<K>,
+}
+
+impl<K: Kernel> Setup<K> {
+    /// `None` for a zero-area triangle (all integrals are exactly zero).
+    fn new(u: [Point; 3], theta_order: usize, r_order: usize) -> Option<Self> {
+        let u = u.map(|p| p.coords);
+        let area2 = cross(u[1] - u[0], u[2] - u[0]);
+        if area2 == 0.0 || !area2.is_finite() {
+            return None;
+        }
+        let ccw = if area2 > 0.0 {
+            [u[0], u[1], u[2]]
+        } else {
+            [u[0], u[2], u[1]]
+        };
+        let edges = std::array::from_fn(|j| {
+            let (a, b) = (ccw[j], ccw[(j + 1) % 3]);
+            let t = b - a;
+            let len = t.norm();
+            (Vector::new(t.y, -t.x) / len, cross(a, b) / len)
+        });
+        Some(Setup {
+            u,
+            area2,
+            edges,
+            theta: gauss_legendre::rule(theta_order),
+            r: gauss_legendre::rule(r_order),
+            _k: std::marker::PhantomData,
+        })
+    }
+
+    /// The angular panels covering the full circle of directions, cut at vertex directions
+    /// and at every crossing of an edge line with the support or a breakpoint circle.
+    fn panels(&self) -> Vec<Panel> {
+        let mut dirs: Vec<Vector> = Vec::with_capacity(3 + 6 * K::BREAKPOINTS.len());
+        for v in self.u {
+            let n = v.norm();
+            if n > 0.0 {
+                dirs.push(v / n);
+            }
+        }
+        for &(n, c) in &self.edges {
+            let np = Vector::new(-n.y, n.x);
+            for &b in K::BREAKPOINTS {
+                if c.abs() < b {
+                    let ca = c / b;
+                    let sa = ((1.0 - ca) * (1.0 + ca)).sqrt();
+                    for d in [n * ca + np * sa, n * ca - np * sa] {
+                        dirs.push(d / d.norm());
+                    }
+                }
+            }
+        }
+        let mut dirs: Vec<(Real, Vector)> = dirs.into_iter().map(|d| (d.y.atan2(d.x), d)).collect();
+        dirs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let tau = 2.0 * std::f64::consts::PI;
+        let m = dirs.len();
+        let mut out = Vec::with_capacity(m);
+        for k in 0..m {
+            let (t0, a) = dirs[k];
+            let (t1, b) = if k + 1 < m {
+                dirs[k + 1]
+            } else {
+                (dirs[0].0 + tau, dirs[0].1)
+            };
+            // The precise angle between the two directions; the sorted angles only settle
+            // which branch (and the full turn when there is a single direction).
+            let guide = t1 - t0;
+            let mut delta = cross(a, b).atan2(a.dot(&b));
+            if delta < 0.0 {
+                delta += tau;
+            }
+            if (delta - guide).abs() > std::f64::consts::PI {
+                delta = if guide < std::f64::consts::PI {
+                    0.0
+                } else {
+                    tau
+                };
+            }
+            if delta > 0.0 {
+                out.push(Panel {
+                    base: a,
+                    perp: Vector::new(-a.y, a.x),
+                    delta,
+                });
+            }
+        }
+        out
+    }
+
+    /// Gauss–Legendre in `φ` over `[f0, f1]` of one panel.
+    fn panel(&self, p: &Panel, f0: Real, f1: Real) -> [Real; N] {
+        let (mid, half) = (0.5 * (f0 + f1), 0.5 * (f1 - f0));
+        let mut acc = [0.0; N];
+        for (t, w) in self.theta.nodes.iter().zip(&self.theta.weights) {
+            let phi = mid + half * t;
+            let e = p.base * phi.cos() + p.perp * phi.sin();
+            self.ray(e, half * w, &mut acc);
+        }
+        acc
+    }
+
+    fn adapt(
+        &self,
+        p: &Panel,
+        f0: Real,
+        f1: Real,
+        whole: &[Real; N],
+        depth: u32,
+        st: &mut State,
+    ) -> [Real; N] {
+        let mid = 0.5 * (f0 + f1);
+        let left = self.panel(p, f0, mid);
+        let right = self.panel(p, mid, f1);
+        st.rays += 2 * self.theta.order();
+        let mut sum = left;
+        add(&mut sum, &right);
+        let err = (0..IABSV)
+            .map(|k| (sum[k] - whole[k]).abs())
+            .fold(0.0, Real::max);
+        let scale = sum[IABSV] + sum[IABSG];
+        let ok = err <= st.tol * scale;
+        let cannot =
+            depth >= st.max_depth || st.rays >= st.max_evaluations || !(f0 < mid && mid < f1);
+        if ok || cannot {
+            st.converged &= ok;
+            st.err += err;
+            st.panels += 2;
+            return sum;
+        }
+        let mut out = self.adapt(p, f0, mid, &left, depth + 1, st);
+        add(&mut out, &self.adapt(p, mid, f1, &right, depth + 1, st));
+        out
+    }
+
+    /// Adds `weight · ∫ f(r e) r dr` over the chord of direction `e` (clipped to the support).
+    fn ray(&self, e: Vector, weight: Real, acc: &mut [Real; N]) {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for &(n, c) in &self.edges {
+            let den = n.dot(&e);
+            if den > 0.0 {
+                hi = Real::min(hi, c / den);
+            } else if den < 0.0 {
+                lo = Real::max(lo, c / den);
+            } else if c < 0.0 {
+                return;
+            }
+        }
+        if !(lo < hi) {
+            return;
+        }
+        let mut a = lo;
+        for &b in K::BREAKPOINTS {
+            if b <= a {
+                continue;
+            }
+            let end = b.min(hi);
+            self.radial(e, a, end, weight, acc);
+            a = end;
+            if a >= hi {
+                break;
+            }
+        }
+    }
+
+    /// Gauss–Legendre in `r` over `[a, b]`, inside one kernel piece.
+    fn radial(&self, e: Vector, a: Real, b: Real, weight: Real, acc: &mut [Real; N]) {
+        let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+        let u = self.u;
+        for (t, w) in self.r.nodes.iter().zip(&self.r.weights) {
+            let r = mid + half * t;
+            let wt = weight * half * w * r;
+            let p = e * r;
+            let f = wt * K::w(r);
+            // −w'(r)·(u/|u|): the gradient with respect to the particle (x − x' = −h u).
+            let gm = -wt * K::dw(r);
+            let (gx, gy) = (gm * e.x, gm * e.y);
+            for i in 0..3 {
+                let lam = cross(u[(i + 1) % 3] - p, u[(i + 2) % 3] - p) / self.area2;
+                acc[IV + i] += lam * f;
+                acc[IG + 2 * i] += lam * gx;
+                acc[IG + 2 * i + 1] += lam * gy;
+            }
+            acc[IM0] += f;
+            acc[IG0] += gx;
+            acc[IG0 + 1] += gy;
+            acc[IABSV] += f.abs();
+            acc[IABSG] += gm.abs();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernels::{Cubic, Poly6, Quintic, Wendland2, Wendland6};
+
+    fn tri(v: [[Real; 2]; 3]) -> Triangle {
+        Triangle::from(v)
+    }
+
+    #[test]
+    fn whole_support_integrates_to_one() {
+        let t = tri([[-10.0, -10.0], [10.0, -10.0], [0.0, 10.0]]);
+        let x = Point::new(0.3, -0.2);
+        for r in [
+            integrate::<Wendland2>(&t, x, 1.3, 1e-15).unwrap(),
+            integrate::<Cubic>(&t, x, 1.3, 1e-15).unwrap(),
+            integrate::<Quintic>(&t, x, 1.3, 1e-15).unwrap(),
+        ] {
+            assert!(r.converged);
+            assert!((r.m0 - 1.0).abs() < 2e-15, "{}", r.m0);
+            assert!((r.abs_v - 1.0).abs() < 2e-15);
+            assert!(r.g0.norm() * 1.3 < 2e-15, "{:?}", r.g0);
+            assert!((r.v.iter().sum::<Real>() - 1.0).abs() < 4e-15);
+        }
+    }
+
+    #[test]
+    fn half_disc() {
+        // Particle on the edge y = 0 of a big triangle above it: M0 = 1/2, G0 along +y.
+        let t = tri([[-5.0, 0.0], [5.0, 0.0], [0.0, 5.0]]);
+        let r = integrate::<Poly6>(&t, Point::origin(), 1.0, 1e-15).unwrap();
+        assert!((r.m0 - 0.5).abs() < 2e-15);
+        // (2C)∫₀¹ (1−q²)³ dq = 2·(4/π)·(16/35).
+        let g = 2.0 * 4.0 / std::f64::consts::PI * 16.0 / 35.0;
+        assert!(
+            r.g0.x.abs() < 2e-15 && (r.g0.y - g).abs() < 4e-15,
+            "{:?} {g}",
+            r.g0
+        );
+    }
+
+    #[test]
+    fn zero_area_and_far_away_are_exact_zeros() {
+        let t = tri([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]);
+        let r = integrate::<Wendland6>(&t, Point::new(0.5, 0.4), 1.0, 1e-15).unwrap();
+        assert_eq!(r, Reference::zero());
+        let t = tri([[3.0, 0.0], [4.0, 0.0], [3.0, 1.0]]);
+        let r = integrate::<Wendland6>(&t, Point::origin(), 1.0, 1e-15).unwrap();
+        assert_eq!((r.v, r.m0, r.g0), ([0.0; 3], 0.0, Vector::zeros()));
+    }
+
+    #[test]
+    fn invalid_input_is_an_error() {
+        let t = tri([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+        assert!(integrate::<Cubic>(&t, Point::origin(), 0.0, 1e-15).is_err());
+        assert!(integrate::<Cubic>(&t, Point::new(Real::NAN, 0.0), 1.0, 1e-15).is_err());
+    }
+
+    #[test]
+    fn fixed_order_converges_to_adaptive() {
+        let t = tri([[0.1, -0.3], [0.9, 0.2], [-0.2, 0.7]]);
+        let x = Point::new(0.2, 0.1);
+        let a = integrate::<Quintic>(&t, x, 0.8, 1e-15).unwrap();
+        let f = polar_gauss::<Quintic>(&t, x, 0.8, 40, 16).unwrap();
+        for i in 0..3 {
+            assert!((a.v[i] - f.v[i]).abs() < 1e-14);
+            assert!(((a.g[i] - f.g[i]) * 0.8).norm() < 1e-14);
+        }
+    }
+}

@@ -1,0 +1,847 @@
+//! Divergence-free SPH (Bender & Koschier 2015) with boundaries given as exact triangle integrals.
+//!
+//! # Formula
+//! ```text
+//! ρᵢ      = Σⱼ m Wᵢⱼ + ρ₀ Σ_T M0(T)                                     (DESIGN.md §4)
+//! Dρᵢ/Dt  = Σⱼ m (vᵢ − vⱼ)·∇Wᵢⱼ + ρ₀ Σ_T G0(T)·vᵢ                        (static walls)
+//! aᵢᵖ     = −Σⱼ m (κᵢ + κⱼ) ∇Wᵢⱼ − ρ₀ Σ_T (p_b/ρ₀² + κᵢ) G0(T),  κ = p/ρ²   (paper eqs. 48–53)
+//!   mls-contact:     p_b = MLS pressure at the particle's closest point of T     (eq. 53)
+//!   mls-barycentric: ρ₀ Σ_T Σₖ (p_k/ρ₀²) Gₖ(T), p_k = MLS pressure at vertex k  (eq. 52)
+//!   mirror:          p_b = pᵢ
+//! αᵢ      = 1 / (|sᵢ|² + m² Σⱼ |∇Wᵢⱼ|²),  sᵢ = Σⱼ m ∇Wᵢⱼ + ρ₀ Σ_T G0(T)
+//! density solver:     κᵢ ← max(0, κᵢ + (ρᵢ* − ρ₀) αᵢ / Δt²),  ρᵢ* = ρᵢ + Δt Dρᵢ/Dt
+//! divergence solver:  κᵢ ← max(0, κᵢ + (Dρᵢ/Dt) αᵢ / Δt)
+//! viscosity           aᵢ = 2(d+2) ν Σⱼ (m/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01h²) ∇Wᵢⱼ   (eq. 57)
+//! wall friction       aᵢ = −2(d+2) ν_w |nᵢ| / √(dᵢ² + 0.01h²) · (vᵢ − (vᵢ·n̂ᵢ)n̂ᵢ),  nᵢ = Σ_T G0  (eq. 54)
+//! ```
+//! Each solver iteration recomputes the velocity from the accumulated pressures,
+//! `v = v_adv + Δt aᵖ(κ)`, so the non-negativity of `κ` and of the MLS pressures is exact.
+//! `dᵢ` is the distance to the closest boundary point.
+//!
+//! # References
+//! J. Bender, D. Koschier, "Divergence-free smoothed particle hydrodynamics", SCA 2015.
+//! S. Band, C. Gissler, A. Peer, M. Teschner, "MLS pressure boundaries for divergence-free and
+//! viscous SPH fluids", Computers & Graphics 76 (2018).
+//! R. Winchenbach, A. Kolb, N. Thuerey, "Fully Analytic Higher-Order Boundary Integrals for
+//! Two-Dimensional SPH", §VI.
+
+use std::marker::PhantomData;
+
+use integrals::{Kernel, Triangle};
+use rayon::prelude::*;
+
+use crate::boundary::{mls_coefficients, BoundaryMesh, MlsTerm};
+use crate::geometry::{self, P2, V2};
+use crate::grid::{Cells, ParticleGrid, TriangleGrid};
+use crate::scene::{BoundaryModel, Scene, SolverParams};
+
+/// Particles per block: the unit of parallel work and of neighbour storage.
+const BLOCK: usize = 256;
+/// `2(d + 2)` in two dimensions (paper eq. 56).
+const LAPLACE: f64 = 8.0;
+/// Minimum number of density-solver iterations (each one pressure update).
+const MIN_DENSITY_ITERATIONS: usize = 1;
+
+/// Neighbours of the particles of one block (compressed rows).
+#[derive(Debug, Default, Clone)]
+struct NbBlock {
+    off: Vec<u32>,
+    j: Vec<u32>,
+    grad: Vec<V2>,
+}
+
+impl NbBlock {
+    #[inline]
+    fn range(&self, local: usize) -> std::ops::Range<usize> {
+        self.off[local] as usize..self.off[local + 1] as usize
+    }
+}
+
+/// Boundary contacts of the particles of one block (compressed rows), for the MLS models.
+#[derive(Debug, Default, Clone)]
+struct BcBlock {
+    off: Vec<u32>,
+    tri: Vec<u32>,
+    g0: Vec<V2>,
+    closest: Vec<P2>,
+    /// Barycentric gradient weights (mls-barycentric only).
+    gk: Vec<[V2; 3]>,
+    /// MLS terms of each contact (mls-contact only): `mls[mls_off[c]..mls_off[c + 1]]`.
+    mls_off: Vec<u32>,
+    mls: Vec<MlsTerm>,
+    /// The clamped MLS pressure of each contact in the current solver iteration.
+    pb: Vec<f64>,
+}
+
+/// Per-step solver statistics.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepStats {
+    /// Time step used.
+    pub dt: f64,
+    /// Density-solver iterations.
+    pub density_iterations: usize,
+    /// Divergence-solver iterations.
+    pub divergence_iterations: usize,
+    /// Whether a solver stopped at its iteration cap.
+    pub hit_iteration_cap: bool,
+    /// Particles found inside a boundary triangle after the position update.
+    pub penetrations: usize,
+}
+
+/// A stop for a clear reason: the simulation is no longer meaningful.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlowUp {
+    /// Simulated time at which it was detected.
+    pub time: f64,
+    /// Step number.
+    pub step: usize,
+    /// What happened.
+    pub reason: String,
+}
+
+impl std::fmt::Display for BlowUp {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "simulation blew up at t = {:.6} s (step {}): {}",
+            self.time, self.step, self.reason
+        )
+    }
+}
+
+impl std::error::Error for BlowUp {}
+
+/// The simulator state for kernel `K`.
+#[derive(Debug)]
+pub struct Sim<K: Kernel> {
+    /// Support radius `h`.
+    pub h: f64,
+    /// Particle spacing.
+    pub dx: f64,
+    /// Rest density.
+    pub rho0: f64,
+    /// Particle mass.
+    pub mass: f64,
+    gravity: V2,
+    nu: f64,
+    nu_wall: f64,
+    /// Boundary pressure model.
+    pub model: BoundaryModel,
+    params: SolverParams,
+    /// Velocity scale `√(2 g H)` used to detect a CFL collapse.
+    pub v_ref: f64,
+
+    /// Positions (sorted by cell).
+    pub x: Vec<P2>,
+    /// Velocities.
+    pub v: Vec<V2>,
+    /// Original particle index of each slot.
+    pub id: Vec<u32>,
+    /// Densities.
+    pub rho: Vec<f64>,
+    /// Pressures `p = κ ρ²` of the density solver.
+    pub kappa: Vec<f64>,
+    kappa_v: Vec<f64>,
+    alpha: Vec<f64>,
+    /// `ρ₀ Σ_T G0`: the boundary normal times ρ₀ (paper eq. 54).
+    pub gb: Vec<V2>,
+    /// `Σ_T M0`: the part of the support covered by walls.
+    pub m0b: Vec<f64>,
+    /// Distance to the closest boundary point (∞ when no wall is within `h`).
+    pub wall_dist: Vec<f64>,
+    /// Fluid neighbour count.
+    pub neighbours: Vec<u32>,
+    v_adv: Vec<V2>,
+    acc: Vec<V2>,
+    src: Vec<f64>,
+    press: Vec<f64>,
+
+    grid: ParticleGrid,
+    /// Boundary mesh.
+    pub mesh: BoundaryMesh,
+    tgrid: TriangleGrid,
+    nb: Vec<NbBlock>,
+    bc: Vec<BcBlock>,
+    /// Active vertices (mls-barycentric): MLS terms, and pressure per vertex.
+    vert_active: Vec<u32>,
+    vert_slot: Vec<u32>,
+    vert_off: Vec<u32>,
+    vert_mls: Vec<MlsTerm>,
+    vert_p: Vec<f64>,
+
+    /// Simulated time.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: usize,
+    /// Total penetrations so far (particle-steps inside a boundary triangle).
+    pub penetrations: usize,
+    _kernel: PhantomData<K>,
+}
+
+#[inline]
+fn kernel_w<K: Kernel>(r: f64, inv_h: f64) -> f64 {
+    K::w(r * inv_h) * inv_h * inv_h
+}
+
+impl<K: Kernel> Sim<K> {
+    /// Sets up the simulation of a validated scene (no step taken yet).
+    pub fn new(scene: &Scene) -> Sim<K> {
+        let h = scene.h();
+        let dx = scene.spacing;
+        let rho0 = scene.rest_density;
+        // The mass that gives a particle of the infinite square lattice exactly ρ₀.
+        let inv_h = 1.0 / h;
+        let reach = (scene.support_factor.ceil() as i64) + 1;
+        let mut lattice = 0.0;
+        for a in -reach..=reach {
+            for b in -reach..=reach {
+                let r = ((a * a + b * b) as f64).sqrt() * dx;
+                lattice += kernel_w::<K>(r, inv_h);
+            }
+        }
+        let mass = rho0 / lattice;
+        let n = scene.particles.len();
+        let (lo, hi) = (scene.domain_min, scene.domain_max);
+        let cells = Cells::new(lo, hi, h);
+        let mesh = BoundaryMesh::new(&scene.triangles);
+        let tgrid = TriangleGrid::new(cells, &mesh.corners, h);
+        let g = scene.gravity.norm();
+        let (plo, phi) = geometry::bbox(&scene.particles);
+        let height = (phi.y - plo.y).max(phi.x - plo.x).max(dx);
+        let v_ref = (2.0 * g * height).sqrt().max(scene.solver.cfl * dx / scene.solver.max_dt);
+        let nv = mesh.vertices.len();
+        let mut sim = Sim {
+            h,
+            dx,
+            rho0,
+            mass,
+            gravity: scene.gravity,
+            nu: scene.viscosity,
+            nu_wall: scene.wall_friction,
+            model: scene.model,
+            params: scene.solver,
+            v_ref,
+            x: scene.particles.clone(),
+            v: vec![V2::zeros(); n],
+            id: (0..n as u32).collect(),
+            rho: vec![rho0; n],
+            kappa: vec![0.0; n],
+            kappa_v: vec![0.0; n],
+            alpha: vec![0.0; n],
+            gb: vec![V2::zeros(); n],
+            m0b: vec![0.0; n],
+            wall_dist: vec![f64::INFINITY; n],
+            neighbours: vec![0; n],
+            v_adv: vec![V2::zeros(); n],
+            acc: vec![V2::zeros(); n],
+            src: vec![0.0; n],
+            press: vec![0.0; n],
+            grid: ParticleGrid::new(cells),
+            mesh,
+            tgrid,
+            nb: vec![NbBlock::default(); n.div_ceil(BLOCK)],
+            bc: vec![BcBlock::default(); n.div_ceil(BLOCK)],
+            vert_active: Vec::new(),
+            vert_slot: vec![u32::MAX; nv],
+            vert_off: Vec::new(),
+            vert_mls: Vec::new(),
+            vert_p: Vec::new(),
+            time: 0.0,
+            steps: 0,
+            penetrations: 0,
+            _kernel: PhantomData,
+        };
+        sim.rebuild();
+        sim
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Pressure of each particle (`κ ρ²` of the density solver).
+    pub fn pressure(&self) -> Vec<f64> {
+        self.kappa
+            .iter()
+            .zip(&self.rho)
+            .map(|(k, r)| k * r * r)
+            .collect()
+    }
+
+    /// Sorts the particles by cell and recomputes neighbours, boundary contacts, densities,
+    /// DFSPH factors and MLS weights for the current positions.
+    fn rebuild(&mut self) {
+        self.reorder();
+        self.boundary_contacts();
+        self.fluid_neighbours();
+        self.mls_weights();
+    }
+
+    fn reorder(&mut self) {
+        let order = self.grid.sort(&self.x);
+        fn permute<T: Copy + Send + Sync>(a: &mut Vec<T>, order: &[u32]) {
+            let out: Vec<T> = order.par_iter().map(|&i| a[i as usize]).collect();
+            *a = out;
+        }
+        permute(&mut self.x, &order);
+        permute(&mut self.v, &order);
+        permute(&mut self.id, &order);
+        permute(&mut self.kappa, &order);
+        permute(&mut self.kappa_v, &order);
+    }
+
+    /// Boundary integrals of every particle against the triangles within `h`: only the terms the
+    /// model needs (`value_and_gradient` for mirror and mls-contact, `integrate` for
+    /// mls-barycentric).
+    fn boundary_contacts(&mut self) {
+        let h = self.h;
+        let rho0 = self.rho0;
+        let model = self.model;
+        let x = &self.x;
+        let tgrid = &self.tgrid;
+        let mesh = &self.mesh;
+        self.bc
+            .par_iter_mut()
+            .zip(self.gb.par_chunks_mut(BLOCK))
+            .zip(self.m0b.par_chunks_mut(BLOCK))
+            .zip(self.wall_dist.par_chunks_mut(BLOCK))
+            .enumerate()
+            .for_each(|(b, (((bc, gb), m0b), wd))| {
+                bc.off.clear();
+                bc.tri.clear();
+                bc.g0.clear();
+                bc.closest.clear();
+                bc.gk.clear();
+                let start = b * BLOCK;
+                for (l, ((gb, m0b), wd)) in gb.iter_mut().zip(m0b.iter_mut()).zip(wd.iter_mut()).enumerate() {
+                    bc.off.push(bc.tri.len() as u32);
+                    let xi = x[start + l];
+                    let mut m0 = 0.0;
+                    let mut g0 = V2::zeros();
+                    let mut dmin = f64::INFINITY;
+                    for &t in tgrid.near(xi) {
+                        let corners = &mesh.corners[t as usize];
+                        let q = geometry::closest_on_triangle(xi, corners);
+                        let d = (q - xi).norm();
+                        if d >= h {
+                            continue;
+                        }
+                        dmin = dmin.min(d);
+                        let tri = Triangle::new(corners[0], corners[1], corners[2]);
+                        // Errors only come from non-finite input, which the step checks
+                        // catch; such a triangle contributes nothing.
+                        let (tm0, tg0, gk) = match model {
+                            BoundaryModel::MlsBarycentric => {
+                                match integrals::integrate::<K>(&tri, xi, h) {
+                                    Ok(r) => (r.value(), r.gradient(), Some(r.gradient_weights())),
+                                    Err(_) => continue,
+                                }
+                            }
+                            _ => match integrals::value_and_gradient::<K>(&tri, xi, h) {
+                                Ok(r) => (r.value, r.gradient, None),
+                                Err(_) => continue,
+                            },
+                        };
+                        m0 += tm0;
+                        g0 += tg0;
+                        if model != BoundaryModel::Mirror {
+                            bc.tri.push(t);
+                            bc.g0.push(tg0);
+                            bc.closest.push(q);
+                            if let Some(gk) = gk {
+                                bc.gk.push(gk);
+                            }
+                        }
+                    }
+                    *gb = g0 * rho0;
+                    *m0b = m0;
+                    *wd = dmin;
+                }
+                bc.off.push(bc.tri.len() as u32);
+            });
+    }
+
+    /// Fluid neighbours with cached kernel gradients; densities and DFSPH factors.
+    fn fluid_neighbours(&mut self) {
+        let h = self.h;
+        let inv_h = 1.0 / h;
+        let h2 = h * h;
+        let m = self.mass;
+        let rho0 = self.rho0;
+        let beta_mirror = self.model == BoundaryModel::Mirror;
+        let w0 = K::w(0.0) * inv_h * inv_h;
+        let x = &self.x;
+        let grid = &self.grid;
+        let gb_all = &self.gb;
+        let m0b_all = &self.m0b;
+        self.nb
+            .par_iter_mut()
+            .zip(self.rho.par_chunks_mut(BLOCK))
+            .zip(self.alpha.par_chunks_mut(BLOCK))
+            .zip(self.neighbours.par_chunks_mut(BLOCK))
+            .enumerate()
+            .for_each(|(b, (((nb, rho), alpha), count))| {
+                nb.off.clear();
+                nb.j.clear();
+                nb.grad.clear();
+                let start = b * BLOCK;
+                for l in 0..rho.len() {
+                    let i = start + l;
+                    nb.off.push(nb.j.len() as u32);
+                    let xi = x[i];
+                    let mut wsum = w0;
+                    let mut gsum = V2::zeros();
+                    let mut g2 = 0.0;
+                    for range in grid.rows(xi) {
+                        for j in range {
+                            let d = xi - x[j];
+                            let r2 = d.norm_squared();
+                            if r2 >= h2 || j == i {
+                                continue;
+                            }
+                            let r = r2.sqrt();
+                            let q = r * inv_h;
+                            wsum += K::w(q) * inv_h * inv_h;
+                            let grad = if r > 0.0 {
+                                d * (K::dw(q) * inv_h * inv_h * inv_h / r)
+                            } else {
+                                V2::zeros()
+                            };
+                            gsum += grad;
+                            g2 += grad.norm_squared();
+                            nb.j.push(j as u32);
+                            nb.grad.push(grad);
+                        }
+                    }
+                    count[l] = nb.j.len() as u32 - nb.off[l];
+                    let rho_i = m * wsum + rho0 * m0b_all[i];
+                    rho[l] = rho_i;
+                    let gb = gb_all[i];
+                    let s = gsum * m + gb;
+                    let mut denom = s.norm_squared() + m * m * g2;
+                    if beta_mirror {
+                        // The mirrored boundary pressure doubles the wall's response to κᵢ.
+                        denom += (rho_i * rho_i / (rho0 * rho0)) * s.dot(&gb).max(0.0);
+                    }
+                    alpha[l] = if denom > 1e-12 * (m * m * inv_h.powi(6)) {
+                        1.0 / denom
+                    } else {
+                        0.0
+                    };
+                }
+                nb.off.push(nb.j.len() as u32);
+            });
+    }
+
+    /// Gathers the samples of an MLS fit around `xb` (fluid particles within `h`).
+    fn mls_at(&self, xb: P2, samples: &mut Vec<(u32, V2, f64)>, out: &mut Vec<MlsTerm>) {
+        let inv_h = 1.0 / self.h;
+        let h2 = self.h * self.h;
+        samples.clear();
+        for range in self.grid.rows(xb) {
+            for j in range {
+                let d = self.x[j] - xb;
+                let r2 = d.norm_squared();
+                if r2 < h2 {
+                    let w = kernel_w::<K>(r2.sqrt(), inv_h) * self.mass / self.rho[j];
+                    samples.push((j as u32, d, w));
+                }
+            }
+        }
+        mls_coefficients(samples, self.h, out);
+    }
+
+    /// MLS weights at the contact points (mls-contact) or at the active vertices
+    /// (mls-barycentric).
+    fn mls_weights(&mut self) {
+        match self.model {
+            BoundaryModel::Mirror => {}
+            BoundaryModel::MlsContact => {
+                let mut bc = std::mem::take(&mut self.bc);
+                bc.par_iter_mut().for_each(|blk| {
+                    blk.mls_off.clear();
+                    blk.mls.clear();
+                    blk.pb.clear();
+                    blk.pb.resize(blk.tri.len(), 0.0);
+                    let mut samples = Vec::new();
+                    let mut terms = Vec::new();
+                    for c in 0..blk.tri.len() {
+                        blk.mls_off.push(blk.mls.len() as u32);
+                        self.mls_at(blk.closest[c], &mut samples, &mut terms);
+                        blk.mls.extend_from_slice(&terms);
+                    }
+                    blk.mls_off.push(blk.mls.len() as u32);
+                });
+                self.bc = bc;
+            }
+            BoundaryModel::MlsBarycentric => {
+                for &v in &self.vert_active {
+                    self.vert_slot[v as usize] = u32::MAX;
+                }
+                self.vert_active.clear();
+                for blk in &mut self.bc {
+                    for &t in &blk.tri {
+                        for &v in &self.mesh.tris[t as usize] {
+                            if self.vert_slot[v as usize] == u32::MAX {
+                                self.vert_slot[v as usize] = self.vert_active.len() as u32;
+                                self.vert_active.push(v);
+                            }
+                        }
+                    }
+                    blk.pb.clear();
+                }
+                let lists: Vec<Vec<MlsTerm>> = self
+                    .vert_active
+                    .par_iter()
+                    .map_init(
+                        || (Vec::new(), Vec::new()),
+                        |(samples, terms), &v| {
+                            self.mls_at(self.mesh.vertices[v as usize], samples, terms);
+                            terms.clone()
+                        },
+                    )
+                    .collect();
+                self.vert_off.clear();
+                self.vert_mls.clear();
+                for l in lists {
+                    self.vert_off.push(self.vert_mls.len() as u32);
+                    self.vert_mls.extend(l);
+                }
+                self.vert_off.push(self.vert_mls.len() as u32);
+                self.vert_p.clear();
+                self.vert_p.resize(self.vert_active.len(), 0.0);
+            }
+        }
+    }
+
+    /// Non-pressure accelerations: gravity, viscosity (eq. 57) and wall friction.
+    fn non_pressure(&mut self, dt: f64) {
+        let h2 = self.h * self.h;
+        let m = self.mass;
+        let nu = self.nu;
+        let nu_w = self.nu_wall;
+        let g = self.gravity;
+        let (x, v, rho, gb, wd) = (&self.x, &self.v, &self.rho, &self.gb, &self.wall_dist);
+        let rho0 = self.rho0;
+        let nb = &self.nb;
+        self.acc
+            .par_chunks_mut(BLOCK)
+            .enumerate()
+            .for_each(|(b, acc)| {
+                let blk = &nb[b];
+                for (l, a) in acc.iter_mut().enumerate() {
+                    let i = b * BLOCK + l;
+                    let mut ai = g;
+                    if nu > 0.0 {
+                        let mut s = V2::zeros();
+                        for k in blk.range(l) {
+                            let j = blk.j[k] as usize;
+                            let xij = x[i] - x[j];
+                            let vij = v[i] - v[j];
+                            s += blk.grad[k] * (vij.dot(&xij) / (rho[j] * (xij.norm_squared() + 0.01 * h2)));
+                        }
+                        ai += s * (LAPLACE * nu * m);
+                    }
+                    if nu_w > 0.0 && wd[i].is_finite() {
+                        let n = gb[i] / rho0;
+                        let nn = n.norm();
+                        if nn > 0.0 {
+                            let nh = n / nn;
+                            let vt = v[i] - nh * v[i].dot(&nh);
+                            let coef = LAPLACE * nu_w * nn / (wd[i] * wd[i] + 0.01 * h2).sqrt();
+                            // Never more than stops the tangential motion within the step.
+                            let coef = coef.min(1.0 / dt);
+                            ai -= vt * coef;
+                        }
+                    }
+                    *a = ai;
+                }
+            });
+    }
+
+    /// The pressure accelerations of the pressures `κ` into `self.acc`, and the velocities
+    /// `v = v_adv + Δt a` (the MLS boundary pressures are clamped at zero).
+    fn apply_pressure(&mut self, kappa_is_density: bool, dt: f64) {
+        let kappa = if kappa_is_density {
+            &self.kappa
+        } else {
+            &self.kappa_v
+        };
+        let m = self.mass;
+        let rho0 = self.rho0;
+        let model = self.model;
+        // Pressures for the MLS fits.
+        if model != BoundaryModel::Mirror {
+            self.press
+                .par_iter_mut()
+                .zip(kappa.par_iter().zip(self.rho.par_iter()))
+                .for_each(|(p, (k, r))| *p = k * r * r);
+        }
+        let press = &self.press;
+        if model == BoundaryModel::MlsBarycentric {
+            let (off, mls) = (&self.vert_off, &self.vert_mls);
+            self.vert_p.par_iter_mut().enumerate().for_each(|(s, p)| {
+                let terms = &mls[off[s] as usize..off[s + 1] as usize];
+                *p = terms
+                    .iter()
+                    .map(|t| t.c * press[t.j as usize])
+                    .sum::<f64>()
+                    .max(0.0);
+            });
+        }
+        let (rho, gb, nb) = (&self.rho, &self.gb, &self.nb);
+        let (vert_p, vert_slot, tris) = (&self.vert_p, &self.vert_slot, &self.mesh.tris);
+        let v_adv = &self.v_adv;
+        self.bc
+            .par_iter_mut()
+            .zip(self.v.par_chunks_mut(BLOCK))
+            .enumerate()
+            .for_each(|(b, (bc, vel))| {
+                let blk = &nb[b];
+                for (l, vel) in vel.iter_mut().enumerate() {
+                    let i = b * BLOCK + l;
+                    let ki = kappa[i];
+                    let mut a = V2::zeros();
+                    for k in blk.range(l) {
+                        let j = blk.j[k] as usize;
+                        a -= blk.grad[k] * ((ki + kappa[j]) * m);
+                    }
+                    match model {
+                        BoundaryModel::Mirror => {
+                            let ri = rho[i];
+                            a -= gb[i] * (ki * (1.0 + ri * ri / (rho0 * rho0)));
+                        }
+                        BoundaryModel::MlsContact => {
+                            a -= gb[i] * ki;
+                            for c in bc.off[l] as usize..bc.off[l + 1] as usize {
+                                let terms = &bc.mls[bc.mls_off[c] as usize..bc.mls_off[c + 1] as usize];
+                                let pb = terms
+                                    .iter()
+                                    .map(|t| t.c * press[t.j as usize])
+                                    .sum::<f64>()
+                                    .max(0.0);
+                                bc.pb[c] = pb;
+                                a -= bc.g0[c] * (pb / rho0);
+                            }
+                        }
+                        BoundaryModel::MlsBarycentric => {
+                            a -= gb[i] * ki;
+                            for c in bc.off[l] as usize..bc.off[l + 1] as usize {
+                                let t = &tris[bc.tri[c] as usize];
+                                let gk = &bc.gk[c];
+                                for q in 0..3 {
+                                    let pv = vert_p[vert_slot[t[q] as usize] as usize];
+                                    a -= gk[q] * (pv / rho0);
+                                }
+                            }
+                        }
+                    }
+                    *vel = v_adv[i] + a * dt;
+                }
+            });
+    }
+
+    /// `Dρ/Dt` of every particle for the current velocities, into `self.src`.
+    fn density_rate(&mut self) {
+        let m = self.mass;
+        let (v, gb, nb) = (&self.v, &self.gb, &self.nb);
+        self.src
+            .par_chunks_mut(BLOCK)
+            .enumerate()
+            .for_each(|(b, src)| {
+                let blk = &nb[b];
+                for (l, s) in src.iter_mut().enumerate() {
+                    let i = b * BLOCK + l;
+                    let vi = v[i];
+                    let mut d = 0.0;
+                    for k in blk.range(l) {
+                        d += (vi - v[blk.j[k] as usize]).dot(&blk.grad[k]);
+                    }
+                    *s = d * m + gb[i].dot(&vi);
+                }
+            });
+    }
+
+    /// Density solver: pressures that bring the predicted density to `ρ₀`.
+    fn solve_density(&mut self, dt: f64) -> (usize, bool) {
+        self.v_adv.copy_from_slice(&self.v);
+        let rho0 = self.rho0;
+        let n = self.len() as f64;
+        let tol = self.params.density_tolerance;
+        let cap = self.params.max_iterations;
+        let mut it = 0;
+        loop {
+            self.apply_pressure(true, dt);
+            self.density_rate();
+            let err: f64 = self
+                .src
+                .par_iter()
+                .zip(self.rho.par_iter())
+                .map(|(s, r)| (r + dt * s - rho0).max(0.0))
+                .sum::<f64>()
+                / (n * rho0);
+            if (it >= MIN_DENSITY_ITERATIONS && err <= tol) || it >= cap {
+                return (it, it >= cap && err > tol);
+            }
+            let inv_dt2 = 1.0 / (dt * dt);
+            self.kappa
+                .par_iter_mut()
+                .zip(self.src.par_iter().zip(self.rho.par_iter().zip(self.alpha.par_iter())))
+                .for_each(|(k, (s, (r, a)))| {
+                    *k = (*k + (r + dt * s - rho0) * a * inv_dt2).max(0.0);
+                });
+            it += 1;
+        }
+    }
+
+    /// Divergence solver: pressures that make `Dρ/Dt` vanish where the fluid is compressed.
+    fn solve_divergence(&mut self, dt: f64) -> (usize, bool) {
+        self.v_adv.copy_from_slice(&self.v);
+        let rho0 = self.rho0;
+        let n = self.len() as f64;
+        let tol = self.params.divergence_tolerance;
+        let cap = self.params.max_iterations;
+        let mut it = 0;
+        loop {
+            self.apply_pressure(false, dt);
+            self.density_rate();
+            let err: f64 = self.src.par_iter().map(|s| s.max(0.0)).sum::<f64>() * dt / (n * rho0);
+            if err <= tol || it >= cap {
+                return (it, it >= cap && err > tol);
+            }
+            let inv_dt = 1.0 / dt;
+            self.kappa_v
+                .par_iter_mut()
+                .zip(self.src.par_iter().zip(self.alpha.par_iter()))
+                .for_each(|(k, (s, a))| {
+                    *k = (*k + s * a * inv_dt).max(0.0);
+                });
+            it += 1;
+        }
+    }
+
+    /// The CFL time step: `Δt = cfl · Δx / max|v|`, at most `max_dt`.
+    pub fn cfl_dt(&self) -> (f64, f64) {
+        let vmax = self
+            .v
+            .par_iter()
+            .map(|v| v.norm_squared())
+            .reduce(|| 0.0, f64::max)
+            .sqrt();
+        let dt = if vmax > 0.0 {
+            (self.params.cfl * self.dx / vmax).min(self.params.max_dt)
+        } else {
+            self.params.max_dt
+        };
+        (dt, vmax)
+    }
+
+    /// Moves particles that ended up inside a wall back to the closest surface point (a quarter
+    /// spacing out) and removes their velocity into the wall. Returns how many there were.
+    fn resolve_penetrations(&mut self) -> usize {
+        let (mesh, tgrid) = (&self.mesh, &self.tgrid);
+        let offset = 0.25 * self.dx;
+        self.x
+            .par_iter_mut()
+            .zip(self.v.par_iter_mut())
+            .map(|(x, v)| {
+                let cand = tgrid.near(*x);
+                let inside = cand
+                    .iter()
+                    .any(|&t| geometry::point_in_triangle(*x, &mesh.corners[t as usize]));
+                if !inside {
+                    return 0;
+                }
+                if let Some((q, n)) = mesh.closest_surface_point(*x, cand) {
+                    *x = q + n * offset;
+                    let vn = v.dot(&n);
+                    if vn < 0.0 {
+                        *v -= n * vn;
+                    }
+                }
+                1
+            })
+            .sum()
+    }
+
+    /// Checks for NaN and runaway velocities.
+    fn check(&self, vmax: f64, dt_cfl: f64) -> Result<(), BlowUp> {
+        let bad = |reason: String| BlowUp {
+            time: self.time,
+            step: self.steps,
+            reason,
+        };
+        if !vmax.is_finite() || self.x.par_iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
+            return Err(bad("a position or velocity is NaN or infinite".into()));
+        }
+        if vmax > 50.0 * self.v_ref {
+            return Err(bad(format!(
+                "CFL collapse: max |v| = {vmax:.3e} m/s is more than 50 times the velocity scale {:.3e} m/s (time step {dt_cfl:.3e} s)",
+                self.v_ref
+            )));
+        }
+        Ok(())
+    }
+
+    /// One DFSPH step of at most `dt_limit`.
+    pub fn step(&mut self, dt_limit: f64) -> Result<StepStats, BlowUp> {
+        let (dt_cfl, vmax) = self.cfl_dt();
+        self.check(vmax, dt_cfl)?;
+        let dt = dt_cfl.min(dt_limit);
+        self.non_pressure(dt);
+        let acc = std::mem::take(&mut self.acc);
+        self.v
+            .par_iter_mut()
+            .zip(acc.par_iter())
+            .for_each(|(v, a)| *v += a * dt);
+        self.acc = acc;
+        let (density_iterations, cap1) = self.solve_density(dt);
+        self.x
+            .par_iter_mut()
+            .zip(self.v.par_iter())
+            .for_each(|(x, v)| *x += v * dt);
+        let penetrations = self.resolve_penetrations();
+        self.penetrations += penetrations;
+        self.rebuild();
+        let (divergence_iterations, cap2) = self.solve_divergence(dt);
+        self.time += dt;
+        self.steps += 1;
+        Ok(StepStats {
+            dt,
+            density_iterations,
+            divergence_iterations,
+            hit_iteration_cap: cap1 || cap2,
+            penetrations,
+        })
+    }
+
+    /// Mean and maximum density error `max(ρ − ρ₀, 0)/ρ₀` of the current state.
+    pub fn density_error(&self) -> (f64, f64) {
+        let rho0 = self.rho0;
+        let (sum, max) = self
+            .rho
+            .par_iter()
+            .map(|r| {
+                let e = ((r - rho0) / rho0).max(0.0);
+                (e, e)
+            })
+            .reduce(|| (0.0, 0.0), |a, b| (a.0 + b.0, a.1.max(b.1)));
+        (sum / self.len() as f64, max)
+    }
+
+    /// Kinetic energy `Σ ½ m |v|²`.
+    pub fn kinetic_energy(&self) -> f64 {
+        0.5 * self.mass * self.v.par_iter().map(|v| v.norm_squared()).sum::<f64>()
+    }
+
+    /// Potential energy `−Σ m g·x`.
+    pub fn potential_energy(&self) -> f64 {
+        -self.mass * self.x.par_iter().map(|x| self.gravity.dot(&x.coords)).sum::<f64>()
+    }
+}

@@ -1,0 +1,7 @@
+integrals::kernel! {
+    pub Bad = {
+        1/4 .. 1 => "(1 - q)^3",
+    };
+}
+
+fn main() {}

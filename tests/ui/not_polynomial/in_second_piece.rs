@@ -1,0 +1,8 @@
+integrals::kernel! {
+    pub Bad = {
+        0 .. 1/2 => "(1 - q)^3 - 4(1/2 - q)^3",
+        1/2 .. 1 => "(1 - q)^3 sqrt(q)",
+    };
+}
+
+fn main() {}

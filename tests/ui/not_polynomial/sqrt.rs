@@ -1,0 +1,5 @@
+integrals::kernel! {
+    pub Bad = "(1 - q)^2 sqrt(q)";
+}
+
+fn main() {}

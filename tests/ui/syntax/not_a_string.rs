@@ -1,0 +1,5 @@
+integrals::kernel! {
+    pub Bad = (1 - q)^4;
+}
+
+fn main() {}

@@ -1,0 +1,6 @@
+integrals::kernel! {
+    #[kernel(krate = integrals)]
+    pub Bad = "(1 - q)^4 (1 + 4q)";
+}
+
+fn main() {}
