@@ -52,6 +52,46 @@ fn two_prod(a: f64, b: f64) -> (f64, f64) {
     }
 }
 
+/// `1/n!` as double-doubles (exact rationals rounded twice, computed offline with exact
+/// fractions).
+const INV_FACT: [(f64, f64); 30] = [
+    (1.0, 0.0),
+    (1.0, 0.0),
+    (0.5, 0.0),
+    (0.16666666666666666, 9.25185853854297e-18),
+    (0.041666666666666664, 2.3129646346357427e-18),
+    (0.008333333333333333, 1.1564823173178714e-19),
+    (0.001388888888888889, -5.300543954373577e-20),
+    (0.0001984126984126984, 1.7209558293420705e-22),
+    (2.48015873015873e-05, 2.1511947866775882e-23),
+    (2.7557319223985893e-06, -1.858393274046472e-22),
+    (2.755731922398589e-07, 2.3767714622250297e-23),
+    (2.505210838544172e-08, -1.448814070935912e-24),
+    (2.08767569878681e-09, -1.20734505911326e-25),
+    (1.6059043836821613e-10, 1.2585294588752098e-26),
+    (1.1470745597729725e-11, 2.0655512752830745e-28),
+    (7.647163731819816e-13, 7.03872877733453e-30),
+    (4.779477332387385e-14, 4.399205485834081e-31),
+    (2.8114572543455206e-15, 1.6508842730861433e-31),
+    (1.5619206968586225e-16, 1.1910679660273754e-32),
+    (8.22063524662433e-18, 2.2141894119604265e-34),
+    (4.110317623312165e-19, 1.4412973378659527e-36),
+    (1.9572941063391263e-20, -1.3643503830087908e-36),
+    (8.896791392450574e-22, -7.911402614872376e-38),
+    (3.868170170630684e-23, -8.843177655482344e-40),
+    (1.6117375710961184e-24, -3.6846573564509766e-41),
+    (6.446950284384474e-26, -1.9330404233703465e-42),
+    (2.4795962632247976e-27, -1.2953730964765229e-43),
+    (9.183689863795546e-29, 1.4303150396787322e-45),
+    (3.279889237069838e-30, 1.5117542744029879e-46),
+    (1.1309962886447716e-31, 1.0498015412959506e-47),
+];
+
+fn inv_fact(n: usize) -> DD {
+    let (hi, lo) = INV_FACT[n];
+    DD { hi, lo }
+}
+
 impl DD {
     /// Zero.
     pub const ZERO: DD = DD { hi: 0.0, lo: 0.0 };
@@ -167,15 +207,12 @@ impl DD {
         // self = k ln2 + r, |r| ≤ ln2/2; then e^r = (e^(r/512))^512 with a Taylor series.
         let k = (self.hi / std::f64::consts::LN_2).round();
         let r = (self - DD::LN_2.mul_f64(k)).scale(1.0 / 512.0);
-        let mut term = r;
-        let mut sum = r;
-        for n in 2..=12 {
-            term = (term * r).div_f64(n as f64);
-            sum = sum + term;
-            if term.hi.abs() < 1e-34 {
-                break;
-            }
+        // e^r − 1 = r + r²/2! + … + r¹¹/11! in Horner form (|r| ≤ 7e-4: r¹²/12! < 1e-46).
+        let mut sum = inv_fact(11);
+        for n in (1..11).rev() {
+            sum = sum * r + inv_fact(n);
         }
+        let mut sum = sum * r;
         // (1 + s)^2 − 1 = s (2 + s), nine times, keeping the small part exact.
         for _ in 0..9 {
             sum = sum * (sum + DD::from_f64(2.0));
@@ -195,18 +232,16 @@ impl DD {
         let j = (self.hi / std::f64::consts::FRAC_PI_2).round();
         let r = self - DD::FRAC_PI_2.mul_f64(j);
         let r2 = r * r;
-        // Taylor series, |r| ≤ π/4: 13 terms reach 1e-33.
-        let mut s = r;
-        let mut c = DD::ONE;
-        let mut ts = r;
-        let mut tc = DD::ONE;
-        for n in 1..=13 {
-            let k = 2.0 * n as f64;
-            ts = -(ts * r2).div_f64(k * (k + 1.0));
-            tc = -(tc * r2).div_f64((k - 1.0) * k);
-            s = s + ts;
-            c = c + tc;
+        // Taylor series in Horner form, |r| ≤ π/4: terms to r²⁷/27! reach 1e-33.
+        let sign = |k: usize| if k % 2 == 0 { 1.0 } else { -1.0 };
+        let mut s = inv_fact(27).scale(sign(13));
+        let mut c = inv_fact(28).scale(sign(14));
+        for k in (0..13).rev() {
+            s = s * r2 + inv_fact(2 * k + 1).scale(sign(k));
+            c = c * r2 + inv_fact(2 * k + 2).scale(sign(k + 1));
         }
+        let s = s * r;
+        let c = c * r2 + DD::ONE;
         match (j as i64).rem_euclid(4) {
             0 => (s, c),
             1 => (c, -s),

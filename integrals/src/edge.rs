@@ -134,39 +134,65 @@ impl<T: Scalar> EdgeSum<T> {
     }
 }
 
-/// Differences of the transcendental parts over one sub-interval `[a, b]`.
+/// Differences of the transcendental parts over one sub-interval `[a, b]`, computed only
+/// when a non-zero coefficient asks for them.
 #[derive(Clone, Copy)]
 struct TransDiff<T> {
-    atan: T,
-    log: T,
+    a: T,
+    b: T,
+    d: T,
+    rho_a: T,
+    rho_b: T,
+    atan: Option<T>,
+    log: Option<T>,
 }
 
 impl<T: Scalar> TransDiff<T> {
     fn new(a: T, b: T, d: T, rho_a: T, rho_b: T) -> Self {
-        // atan(b/d) − atan(a/d), one call, correct in (−π, π).
-        let atan = T::atan2(d * (b - a), d * d + a * b);
-        // ln(b + ρ_b) − ln(a + ρ_a), each argument formed without cancellation.
-        let log = if a.hi() >= 0.0 {
-            ((b + rho_b) / (a + rho_a)).ln()
-        } else if b.hi() <= 0.0 {
-            ((rho_a - a) / (rho_b - b)).ln()
-        } else if d.hi() == 0.0 {
-            // Only reached with zero coefficients (they carry a factor d); keep it finite.
-            T::from_f64(0.0)
-        } else {
-            ((b + rho_b) * (rho_a - a) / (d * d)).ln()
-        };
-        TransDiff { atan, log }
+        TransDiff {
+            a,
+            b,
+            d,
+            rho_a,
+            rho_b,
+            atan: None,
+            log: None,
+        }
+    }
+
+    /// `atan(b/d) − atan(a/d)`, one call, correct in (−π, π).
+    fn atan(&mut self) -> T {
+        let (a, b, d) = (self.a, self.b, self.d);
+        *self
+            .atan
+            .get_or_insert_with(|| T::atan2(d * (b - a), d * d + a * b))
+    }
+
+    /// `ln(b + ρ_b) − ln(a + ρ_a)`, each argument formed without cancellation.
+    fn log(&mut self) -> T {
+        let (a, b, d, rho_a, rho_b) = (self.a, self.b, self.d, self.rho_a, self.rho_b);
+        *self.log.get_or_insert_with(|| {
+            if a.hi() >= 0.0 {
+                ((b + rho_b) / (a + rho_a)).ln()
+            } else if b.hi() <= 0.0 {
+                ((rho_a - a) / (rho_b - b)).ln()
+            } else if d.hi() == 0.0 {
+                // Only reached with zero coefficients (they carry a factor d); keep it finite.
+                T::from_f64(0.0)
+            } else {
+                ((b + rho_b) * (rho_a - a) / (d * d)).ln()
+            }
+        })
     }
 
     #[inline]
-    fn apply(&self, t: [T; 2]) -> T {
+    fn apply(&mut self, t: [T; 2]) -> T {
         let mut out = T::from_f64(0.0);
         if t[0].hi() != 0.0 {
-            out = out + t[0] * self.atan;
+            out = out + t[0] * self.atan();
         }
         if t[1].hi() != 0.0 {
-            out = out + t[1] * self.log;
+            out = out + t[1] * self.log();
         }
         out
     }
@@ -189,7 +215,7 @@ fn add_interval<K: Kernel, T: Scalar>(
     a: End<T>,
     b: End<T>,
 ) {
-    let td = TransDiff::new(a.s, b.s, d, a.rho, b.rho);
+    let mut td = TransDiff::new(a.s, b.s, d, a.rho, b.rho);
     acc.m0 = acc.m0 + K::m0_alg(zone, b.s, d, b.rho) - K::m0_alg(zone, a.s, d, a.rho)
         + td.apply(K::m0_trans(zone, d));
     if terms.m1 {
