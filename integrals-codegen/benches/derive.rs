@@ -9,9 +9,12 @@ use integrals_codegen::rational::{q, qi};
 use integrals_codegen::{derive, render, EmitOptions, KernelSpec, PieceSpec};
 use std::hint::black_box;
 
+/// A piece: `(from, to, text)` with breakpoints as `(numerator, denominator)`.
+type Piece<'a> = ((i64, i64), (i64, i64), &'a str);
+
 /// The six built-in kernels, texts as in `integrals/src/kernels/*.rs`.
 fn builtins() -> Vec<KernelSpec> {
-    let piecewise = |name: &str, pieces: &[((i64, i64), (i64, i64), &str)]| KernelSpec {
+    let piecewise = |name: &str, pieces: &[Piece]| KernelSpec {
         type_name: name.to_string(),
         name: name.to_lowercase(),
         docs: Vec::new(),

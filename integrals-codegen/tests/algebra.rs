@@ -271,13 +271,13 @@ fn check_plan(plan: &KernelPlan, spec: &KernelSpec, ks: &[UPoly]) -> Result<(), 
             "{prim:?}: Φ(0) = {}",
             at(phi0, &qi(0))
         );
-        for j in 0..n {
+        for (j, k) in ks.iter().enumerate() {
             let zone = &plan.zones[j];
             ensure!(
                 zone.outer.as_ref() == Some(&plan.pieces[j].to),
                 "zone {j} outer"
             );
-            let expected = radial(pi, &c, &ks[j]);
+            let expected = radial(pi, &c, k);
             ensure!(
                 d_dq(&zone.phi[pi]) == expected,
                 "{prim:?} zone {j}: Φ' = {} but the radial integrand is {}",
@@ -586,8 +586,33 @@ fn parsed(x: &Q) -> f64 {
     to_decimal_string(x, 60).parse().unwrap()
 }
 
-/// Every rational of a plan that is emitted with an implicit `1/π`, and every one without.
-fn emitted_rationals(plan: &KernelPlan) -> (Vec<Q>, Vec<Q>) {
+/// `x` as the emitter's pair `hi + lo`: `hi` the nearest `f64` to `x`, `lo` the nearest to `x − hi`.
+fn split(x: &Q) -> (f64, f64) {
+    let hi = parsed(x);
+    let lo = parsed(&(x - Q::from_float(hi).unwrap()));
+    (hi, lo)
+}
+
+/// The rationals of a plan that the emitter writes: the edge-antiderivative coefficients
+/// (emitted as `T::c(hi, lo)`, with an implicit `1/π`), the other coefficients with an implicit
+/// `1/π` (`C`, `Φ(1)`, `w`, `w'`), and those without (breakpoints, `G1_DISC`).
+struct Emitted {
+    pairs: Vec<Q>,
+    over_pi: Vec<Q>,
+    plain: Vec<Q>,
+}
+
+fn emitted_rationals(plan: &KernelPlan) -> Emitted {
+    let mut pairs = Vec::new();
+    for zone in &plan.zones {
+        for prim in &zone.prims {
+            for comp in prim {
+                pairs.extend(comp.anti.alg.terms().map(|(_, c)| c.clone()));
+                pairs.extend(comp.anti.atan.values().cloned());
+                pairs.extend(comp.anti.log.values().cloned());
+            }
+        }
+    }
     let mut over_pi = vec![plan.normalization.clone()];
     over_pi.extend(plan.phi_one.iter().cloned());
     for p in &plan.pieces {
@@ -595,74 +620,137 @@ fn emitted_rationals(plan: &KernelPlan) -> (Vec<Q>, Vec<Q>) {
         over_pi.extend(w.coeffs().iter().cloned());
         over_pi.extend(d_dq(&w).coeffs().iter().cloned());
     }
-    for zone in &plan.zones {
-        for prim in &zone.prims {
-            for comp in prim {
-                over_pi.extend(comp.anti.alg.terms().map(|(_, c)| c.clone()));
-                over_pi.extend(comp.anti.atan.values().cloned());
-                over_pi.extend(comp.anti.log.values().cloned());
-            }
-        }
-    }
+    pairs.retain(|x| !x.is_zero());
     over_pi.retain(|x| !x.is_zero());
     let mut plain: Vec<Q> = plan.pieces.iter().map(|p| p.to.clone()).collect();
     plain.push(plan.g1_disc.clone());
-    (over_pi, plain)
+    Emitted {
+        pairs,
+        over_pi,
+        plain,
+    }
 }
 
-/// Every suffixed float literal in a token stream (negative signs are separate tokens).
-fn float_literals(tokens: TokenStream, out: &mut Vec<String>) {
+/// A number the emitter wrote: a literal (with its sign), or a `T::c(hi, lo)` pair.
+#[derive(Debug)]
+enum Written {
+    Single(String),
+    Pair(String, String),
+}
+
+/// The literals of a flat token list, with a preceding `-` folded in, ignoring punctuation.
+fn signed_literals(tokens: &[TokenTree]) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut minus = false;
     for tt in tokens {
         match tt {
-            TokenTree::Group(g) => float_literals(g.stream(), out),
+            TokenTree::Punct(p) if p.as_char() == '-' => minus = true,
             TokenTree::Literal(l) => {
-                let s = l.to_string();
-                if let Some(v) = s.strip_suffix("f64") {
-                    out.push(v.to_string());
+                out.push(format!("{}{l}", if minus { "-" } else { "" }));
+                minus = false;
+            }
+            _ => minus = false,
+        }
+    }
+    out
+}
+
+/// Every suffixed float literal of a token stream, grouping `T::c(hi, lo)`.
+fn written_numbers(tokens: TokenStream, out: &mut Vec<Written>) {
+    let tts: Vec<TokenTree> = tokens.into_iter().collect();
+    let mut i = 0;
+    while i < tts.len() {
+        match &tts[i] {
+            TokenTree::Ident(id) if id == "c" => {
+                if let Some(TokenTree::Group(g)) = tts.get(i + 1) {
+                    let inner: Vec<TokenTree> = g.stream().into_iter().collect();
+                    let lits = signed_literals(&inner);
+                    assert_eq!(lits.len(), 2, "T::c takes two literals: {g}");
+                    out.push(Written::Pair(lits[0].clone(), lits[1].clone()));
+                    i += 2;
+                    continue;
                 }
+            }
+            TokenTree::Group(g) => written_numbers(g.stream(), out),
+            TokenTree::Literal(l) if l.to_string().ends_with("f64") => {
+                let minus =
+                    i > 0 && matches!(&tts[i - 1], TokenTree::Punct(p) if p.as_char() == '-');
+                out.push(Written::Single(format!(
+                    "{}{l}",
+                    if minus { "-" } else { "" }
+                )));
             }
             _ => {}
         }
+        i += 1;
     }
+}
+
+/// The value of a suffixed literal, checking it is printed as the shortest round-trip text.
+fn literal_value(text: &str) -> f64 {
+    let digits = text
+        .strip_suffix("f64")
+        .unwrap_or_else(|| panic!("{text} is not an f64 literal"));
+    let v: f64 = digits.parse().unwrap();
+    // `Display` of an `f64` is the shortest text that parses back to it.
+    assert_eq!(
+        format!("{v}"),
+        digits,
+        "literal {text} is not the shortest form"
+    );
+    v
 }
 
 #[test]
 fn every_coefficient_is_rounded_to_the_nearest_f64() {
+    use std::collections::BTreeSet;
     let pi = pi_100();
     for b in builtins() {
         let plan = derive(&b.spec).unwrap();
-        let (over_pi, plain) = emitted_rationals(&plan);
-        let mut expected = std::collections::BTreeSet::new();
-        for x in &over_pi {
-            // The rational itself, and the rational over π.
+        let emitted = emitted_rationals(&plan);
+        let mut pairs = BTreeSet::new();
+        let mut singles = BTreeSet::new();
+        for x in emitted.pairs.iter().chain(&emitted.over_pi) {
+            // The rational itself, and the rational over π (independent π, Rust's parser).
             assert_eq!(to_f64(x), Some(parsed(x)), "{}: {x}", plan.name);
             let v = over_pi_to_f64(x).unwrap();
             assert_eq!(v, parsed(&(x / &pi)), "{}: {x}/π", plan.name);
-            expected.insert(v.abs().to_bits());
         }
-        for x in &plain {
+        for x in &emitted.pairs {
+            let (hi, lo) = split(&(x / &pi));
+            pairs.insert((hi.to_bits(), lo.to_bits()));
+        }
+        for x in &emitted.over_pi {
+            singles.insert(parsed(&(x / &pi)).to_bits());
+        }
+        for x in &emitted.plain {
             let v = to_f64(x).unwrap();
             assert_eq!(v, parsed(x), "{}: {x}", plan.name);
-            expected.insert(v.abs().to_bits());
+            let (hi, lo) = split(x);
+            singles.insert(hi.to_bits());
+            singles.insert(lo.to_bits()); // BREAKPOINTS_LO
         }
-        // Every literal the emitter writes is one of these, and prints its value exactly.
-        let mut lits = Vec::new();
-        float_literals(render(&plan, &EmitOptions::default()), &mut lits);
-        assert!(
-            lits.len() > 50,
-            "{}: only {} literals",
-            plan.name,
-            lits.len()
-        );
-        for l in &lits {
-            let v: f64 = l.parse().unwrap();
-            assert!(
-                expected.contains(&v.to_bits()),
-                "{}: emitted literal {l} is not a rounded coefficient",
-                plan.name
-            );
-            // `Display` of an `f64` is the shortest text that parses back to it.
-            assert_eq!(&format!("{v}"), l, "{}: literal not shortest", plan.name);
+        // Every number the emitter writes is one of these, exactly.
+        let mut written = Vec::new();
+        written_numbers(render(&plan, &EmitOptions::default()), &mut written);
+        let n_pairs = written
+            .iter()
+            .filter(|w| matches!(w, Written::Pair(..)))
+            .count();
+        assert!(n_pairs > 50, "{}: only {n_pairs} coefficients", plan.name);
+        for w in &written {
+            match w {
+                Written::Single(l) => assert!(
+                    singles.contains(&literal_value(l).to_bits()),
+                    "{}: emitted literal {l} is not a rounded constant",
+                    plan.name
+                ),
+                Written::Pair(h, l) => assert!(
+                    pairs.contains(&(literal_value(h).to_bits(), literal_value(l).to_bits())),
+                    "{}: emitted T::c({h}, {l}) is not a rounded coefficient split hi + lo",
+                    plan.name
+                ),
+            }
         }
     }
 }

@@ -257,31 +257,33 @@ fn cross<T: Scalar>(a: V2<T>, b: V2<T>) -> T {
     a[0] * b[1] - a[1] * b[0]
 }
 
-/// The edge integral from `p` to `q` (normalised coordinates) in its own frame; returns the
-/// unit direction `e` with the sums (components along `ν = (e_y, −e_x)` and `e`).
+/// The edge integral from `p` to `p + pq` (normalised coordinates) in its own frame; returns
+/// the unit direction `e` with the sums (components along `ν = (e_y, −e_x)` and `e`).
 fn edge<K: Kernel, T: Scalar>(
     p: V2<T>,
-    q: V2<T>,
+    pq: V2<T>,
     terms: Terms,
 ) -> (EdgeSituation, V2<T>, EdgeSum<T>) {
     let mut acc = EdgeSum::zero();
-    let pq = [q[0] - p[0], q[1] - p[1]];
     let len2 = dot(pq, pq);
     if len2.hi() == 0.0 {
         return (EdgeSituation::Empty, pq, acc);
     }
     let len = len2.sqrt();
     let e = [pq[0] / len, pq[1] / len];
-    let d = cross(p, q) / len;
+    // d = p·ν and s₁ = s₀ + |q − p|: with the edge vector taken from the input coordinates
+    // (not from two rounded end points), a tiny edge keeps its length and direction exactly,
+    // and (s, d, ρ) are consistent (ρ² = d² + s²) at both ends.
+    let d = cross(p, pq) / len;
     let s0 = dot(p, e);
-    let s1 = dot(q, e);
+    let s1 = s0 + len;
     let start = End {
         s: s0,
-        rho: dot(p, p).sqrt(),
+        rho: (d * d + s0 * s0).sqrt(),
     };
     let end = End {
         s: s1,
-        rho: dot(q, q).sqrt(),
+        rho: (d * d + s1 * s1).sqrt(),
     };
     let nb = K::BREAKPOINTS.len();
     let outside = nb;
@@ -331,15 +333,18 @@ fn edge<K: Kernel, T: Scalar>(
 }
 
 /// The four primitives (those `terms` asks for, and `M0`) of a normalised triangle, by the
-/// edge reduction. The orientation of `u` does not matter.
-pub fn triangle<K: Kernel, T: Scalar>(u: &[V2<T>; 3], terms: Terms) -> Primitives<T> {
-    let area2 = cross(
-        [u[1][0] - u[0][0], u[1][1] - u[0][1]],
-        [u[2][0] - u[0][0], u[2][1] - u[0][1]],
-    );
+/// edge reduction, from its vertices `u` and edge vectors `w[i] = u[i+1] − u[i]` (given
+/// separately so that they can be formed from the input coordinates without rounding the
+/// vertices first). The orientation does not matter.
+pub fn triangle<K: Kernel, T: Scalar>(
+    u: &[V2<T>; 3],
+    w: &[V2<T>; 3],
+    terms: Terms,
+) -> Primitives<T> {
+    let area2 = cross(w[0], [-w[2][0], -w[2][1]]);
     let mut out = Primitives::<T>::zero();
     for i in 0..3 {
-        let (situation, e, acc) = edge::<K, T>(u[i], u[(i + 1) % 3], terms);
+        let (situation, e, acc) = edge::<K, T>(u[i], w[i], terms);
         if situation == EdgeSituation::Empty {
             continue;
         }

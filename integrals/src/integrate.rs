@@ -11,6 +11,7 @@ use crate::error::IntegralError;
 use crate::geometry::{classify, Situation, Triangle};
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
+use crate::scalar::Scalar;
 
 /// All integrals of one particle against one triangle: barycentric value and gradient weights.
 ///
@@ -80,6 +81,8 @@ pub(crate) struct Normalized {
     /// `(vᵢ − x)/h` in double-double: the shift is exact, the division correctly rounded to
     /// about 106 bits, so a tiny triangle keeps its shape.
     pub u_dd: [V2<DD>; 3],
+    /// Edge vectors `(vᵢ₊₁ − vᵢ)/h` in double-double, from the input coordinates.
+    pub w_dd: [V2<DD>; 3],
 }
 
 /// `Ok(None)` for an exactly degenerate triangle (every integral is exactly zero).
@@ -117,15 +120,58 @@ pub(crate) fn normalize(
             return Err(IntegralError::Overflow);
         }
     }
-    Ok(Some(Normalized { u, u_dd }))
+    let v = &tri.vertices;
+    let w_dd = [0, 1, 2].map(|i| {
+        let (a, b) = (v[i], v[(i + 1) % 3]);
+        [DD::diff(b.x, a.x).div_f64(h), DD::diff(b.y, a.y).div_f64(h)]
+    });
+    Ok(Some(Normalized { u, u_dd, w_dd }))
 }
 
-fn primitives<K: Kernel>(n: &Option<Normalized>, terms: Terms) -> Option<Primitives<DD>> {
+/// How the closed forms are evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Precision {
+    /// Double-double throughout, rounded once at the end: right to the last digit on the
+    /// ordinary cases (see `docs/accuracy.md`). The default.
+    #[default]
+    Exact,
+    /// Plain `f64`: about 20× faster; the monomial-basis closed forms then lose digits to
+    /// cancellation, up to ~1e-12 absolute for high-order kernels on triangles that graze the
+    /// support. Enough for a simulation, not for a reference.
+    Fast,
+}
+
+/// The primitives in scalar type `T` (`DD` or `f64`), `None` when every integral is zero.
+fn primitives_in<K: Kernel, T: Scalar>(
+    n: &Option<Normalized>,
+    terms: Terms,
+    lift: impl Fn(DD) -> T,
+) -> Option<Primitives<T>> {
     let n = n.as_ref()?;
     match classify::<K>(&n.u) {
         Situation::Degenerate | Situation::Outside => None,
         Situation::ContainsSupport => Some(Primitives::full_support::<K>()),
-        Situation::Crossing => Some(edge::triangle::<K, DD>(&n.u_dd, terms)),
+        Situation::Crossing => {
+            let u = n.u_dd.map(|p| p.map(&lift));
+            let w = n.w_dd.map(|p| p.map(&lift));
+            Some(edge::triangle::<K, T>(&u, &w, terms))
+        }
+    }
+}
+
+fn primitives<K: Kernel>(
+    n: &Option<Normalized>,
+    terms: Terms,
+    precision: Precision,
+) -> Option<Primitives<DD>> {
+    match precision {
+        Precision::Exact => primitives_in::<K, DD>(n, terms, |x| x),
+        Precision::Fast => primitives_in::<K, f64>(n, terms, DD::to_f64).map(|p| Primitives {
+            m0: DD::from_f64(p.m0),
+            m1: p.m1.map(DD::from_f64),
+            g0: p.g0.map(DD::from_f64),
+            g1: p.g1.map(DD::from_f64),
+        }),
     }
 }
 
@@ -141,8 +187,18 @@ fn primitives<K: Kernel>(n: &Option<Normalized>, terms: Terms) -> Option<Primiti
 /// # Ok::<(), integrals::IntegralError>(())
 /// ```
 pub fn value<K: Kernel>(tri: &Triangle, x: Point, h: Real) -> Result<Real, IntegralError> {
+    value_with::<K>(tri, x, h, Precision::Exact)
+}
+
+/// [`value`] with a chosen [`Precision`].
+pub fn value_with<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    precision: Precision,
+) -> Result<Real, IntegralError> {
     let n = normalize(tri, x, h)?;
-    Ok(primitives::<K>(&n, Terms::VALUE).map_or(0.0, |p| p.m0.to_f64()))
+    Ok(primitives::<K>(&n, Terms::VALUE, precision).map_or(0.0, |p| p.m0.to_f64()))
 }
 
 /// `M0` and `G0`: what a field that is constant over the triangle needs (e.g. boundary pressure
@@ -152,17 +208,29 @@ pub fn value_and_gradient<K: Kernel>(
     x: Point,
     h: Real,
 ) -> Result<ValueGradient, IntegralError> {
+    value_and_gradient_with::<K>(tri, x, h, Precision::Exact)
+}
+
+/// [`value_and_gradient`] with a chosen [`Precision`].
+pub fn value_and_gradient_with<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    precision: Precision,
+) -> Result<ValueGradient, IntegralError> {
     let n = normalize(tri, x, h)?;
-    Ok(match primitives::<K>(&n, Terms::VALUE_GRADIENT) {
-        None => ValueGradient {
-            value: 0.0,
-            gradient: Vector::zeros(),
+    Ok(
+        match primitives::<K>(&n, Terms::VALUE_GRADIENT, precision) {
+            None => ValueGradient {
+                value: 0.0,
+                gradient: Vector::zeros(),
+            },
+            Some(p) => ValueGradient {
+                value: p.m0.to_f64(),
+                gradient: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
+            },
         },
-        Some(p) => ValueGradient {
-            value: p.m0.to_f64(),
-            gradient: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
-        },
-    })
+    )
 }
 
 /// The full barycentric set: `Vᵢ`, `Gᵢ`, `M0`, `G0` (paper eqs. 23–26, all nine terms).
@@ -182,23 +250,32 @@ pub fn integrate<K: Kernel>(
     x: Point,
     h: Real,
 ) -> Result<TriangleIntegrals, IntegralError> {
+    integrate_with::<K>(tri, x, h, Precision::Exact)
+}
+
+/// [`integrate`] with a chosen [`Precision`].
+pub fn integrate_with<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    precision: Precision,
+) -> Result<TriangleIntegrals, IntegralError> {
     let n = normalize(tri, x, h)?;
-    let (Some(p), Some(n)) = (primitives::<K>(&n, Terms::ALL), n) else {
+    let (Some(p), Some(n)) = (primitives::<K>(&n, Terms::ALL, precision), n) else {
         return Ok(TriangleIntegrals::zero());
     };
-    let u = n.u_dd;
+    let (u, w) = (n.u_dd, n.w_dd);
     let cross = |a: V2<DD>, b: V2<DD>| a[0] * b[1] - a[1] * b[0];
-    let area2 = cross(
-        [u[1][0] - u[0][0], u[1][1] - u[0][1]],
-        [u[2][0] - u[0][0], u[2][1] - u[0][1]],
-    );
+    let area2 = cross(w[0], [-w[2][0], -w[2][1]]);
     let mut v = [0.0; 3];
     let mut g = [Vector::zeros(); 3];
     for i in 0..3 {
-        let (a, b) = (u[(i + 1) % 3], u[(i + 2) % 3]);
-        // λᵢ(u) = αᵢ + βᵢ·u (DESIGN.md §1), all in double-double.
-        let alpha = cross(a, b) / area2;
-        let beta = [(a[1] - b[1]) / area2, (b[0] - a[0]) / area2];
+        // λᵢ(u) = αᵢ + βᵢ·u (DESIGN.md §1), all in double-double, with the opposite edge
+        // b − a = w[i+1] taken from the input coordinates: αᵢ = (a × b)/2A = (a × w)/2A.
+        let a = u[(i + 1) % 3];
+        let wi = w[(i + 1) % 3];
+        let alpha = cross(a, wi) / area2;
+        let beta = [-wi[1] / area2, wi[0] / area2];
         v[i] = (alpha * p.m0 + beta[0] * p.m1[0] + beta[1] * p.m1[1]).to_f64();
         let [xx, xy, yy] = p.g1;
         let gx = alpha * p.g0[0] + xx * beta[0] + xy * beta[1];

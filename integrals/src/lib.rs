@@ -32,7 +32,10 @@ pub mod scalar;
 
 pub use error::IntegralError;
 pub use geometry::Triangle;
-pub use integrate::{integrate, value, value_and_gradient, TriangleIntegrals, ValueGradient};
+pub use integrate::{
+    integrate, integrate_with, value, value_and_gradient, value_and_gradient_with, value_with,
+    Precision, TriangleIntegrals, ValueGradient,
+};
 pub use kernel::{Kernel, KernelInfo, PieceInfo};
 
 /// Declares SPH kernels by their polynomial shape. Requires the `macros` feature (default).

@@ -71,10 +71,12 @@ impl BoundaryMesh {
         let mut best: Option<(f64, P2, V2)> = None;
         let mut visit = |t: usize| {
             let c = &self.corners[t];
+            let mut any = false;
             for k in 0..3 {
                 if !self.surface[t][k] {
                     continue;
                 }
+                any = true;
                 let (a, b) = (c[k], c[(k + 1) % 3]);
                 let q = geometry::closest_on_segment(p, a, b);
                 let d = (q - p).norm_squared();
@@ -85,11 +87,13 @@ impl BoundaryMesh {
                     best = Some((d, q, n));
                 }
             }
+            any
         };
+        let mut found = false;
         for &t in candidates {
-            visit(t as usize);
+            found |= visit(t as usize);
         }
-        if best.is_none() {
+        if !found {
             for t in 0..self.tris.len() {
                 visit(t);
             }
@@ -174,7 +178,11 @@ mod tests {
     #[test]
     fn mesh_finds_surface_edges() {
         let t = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| BoundaryTriangle {
-            vertices: [P2::new(a[0], a[1]), P2::new(b[0], b[1]), P2::new(c[0], c[1])],
+            vertices: [
+                P2::new(a[0], a[1]),
+                P2::new(b[0], b[1]),
+                P2::new(c[0], c[1]),
+            ],
             solid: 0,
         };
         let mesh = BoundaryMesh::new(&[
@@ -183,7 +191,9 @@ mod tests {
         ]);
         assert_eq!(mesh.vertices.len(), 4);
         assert_eq!(mesh.surface[0], [true, true, false]);
-        let (q, n) = mesh.closest_surface_point(P2::new(0.5, 0.9), &[0, 1]).unwrap();
+        let (q, n) = mesh
+            .closest_surface_point(P2::new(0.5, 0.9), &[0, 1])
+            .unwrap();
         assert!((q - P2::new(0.5, 1.0)).norm() < 1e-15);
         assert!((n - V2::new(0.0, 1.0)).norm() < 1e-15);
     }

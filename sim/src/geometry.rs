@@ -161,7 +161,10 @@ impl std::fmt::Display for RingProblem {
 /// Checks that a closed ring (last vertex not repeated) is a simple polygon.
 pub fn check_simple_ring(ring: &[P2]) -> Result<(), RingProblem> {
     let n = ring.len();
-    if let Some(i) = ring.iter().position(|p| !(p.x.is_finite() && p.y.is_finite())) {
+    if let Some(i) = ring
+        .iter()
+        .position(|p| !(p.x.is_finite() && p.y.is_finite()))
+    {
         return Err(RingProblem::NotFinite(i));
     }
     if n < 3 {

@@ -198,7 +198,10 @@ mod tests {
         let mut pts: Vec<P2> = (0..500)
             .map(|i| {
                 let t = i as f64;
-                P2::new((t * 0.6180339887).fract() * 1.2 - 0.1, (t * 0.41421356).fract())
+                P2::new(
+                    (t * 0.6180339887).fract() * 1.2 - 0.1,
+                    (t * 0.41421356).fract(),
+                )
             })
             .collect();
         let mut g = ParticleGrid::new(cells);

@@ -1,1 +1,200 @@
-fn main() {}
+//! `sim`: run SPH scenes whose walls are exact boundary integrals.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use sim::scene::{self, BoundaryModel, KernelChoice, Overrides};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "sim",
+    version,
+    about = "2D divergence-free SPH with walls as exact triangle integrals"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a scene (a built-in name or a path to a TOML file).
+    Run {
+        /// Built-in scene name (see `sim scenes`) or path to a scene file.
+        #[arg(default_value = "dam-break")]
+        scene: String,
+        /// Output directory [default: out/<scene>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Use the scene's quick (coarse, CI-sized) resolution and end time.
+        #[arg(long)]
+        quick: bool,
+        /// Override the boundary pressure model (mls-contact, mls-barycentric, mirror).
+        #[arg(long)]
+        model: Option<String>,
+        /// Override the kernel (wendland2, wendland4, wendland6, cubic, quintic, poly6).
+        #[arg(long)]
+        kernel: Option<String>,
+        /// Override the end time (s).
+        #[arg(long)]
+        end_time: Option<f64>,
+        /// Override the particle spacing (m).
+        #[arg(long)]
+        spacing: Option<f64>,
+        /// Do not write VTK files.
+        #[arg(long)]
+        no_vtk: bool,
+        /// Do not write PNG frames or the GIF preview.
+        #[arg(long)]
+        no_frames: bool,
+        /// Hide the progress bar.
+        #[arg(long)]
+        no_progress: bool,
+    },
+    /// List the built-in scenes.
+    Scenes,
+    /// Check a scene file without running it.
+    Check {
+        /// Built-in scene name or path.
+        scene: String,
+    },
+}
+
+fn overrides(
+    quick: bool,
+    model: Option<String>,
+    kernel: Option<String>,
+    end_time: Option<f64>,
+    spacing: Option<f64>,
+) -> Result<Overrides, String> {
+    let model = match model {
+        Some(m) => Some(BoundaryModel::from_name(&m).ok_or_else(|| {
+            format!(
+                "unknown boundary model `{m}`; expected one of {}",
+                BoundaryModel::ALL.map(|k| k.name()).join(", ")
+            )
+        })?),
+        None => None,
+    };
+    let kernel = match kernel {
+        Some(k) => Some(KernelChoice::from_name(&k).ok_or_else(|| {
+            format!(
+                "unknown kernel `{k}`; the built-in kernels are {}",
+                KernelChoice::ALL.map(|k| k.name()).join(", ")
+            )
+        })?),
+        None => None,
+    };
+    Ok(Overrides {
+        quick,
+        model,
+        kernel,
+        end_time,
+        spacing,
+    })
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Scenes => {
+            for (name, src) in scene::BUILTIN {
+                let desc = scene::Scene::parse(src, name, &Overrides::default())
+                    .map(|s| {
+                        format!(
+                            "{} ({} particles, quick: see --quick)",
+                            s.description,
+                            s.particles.len()
+                        )
+                    })
+                    .unwrap_or_else(|e| format!("(invalid: {e})"));
+                println!("{name:<12} {desc}");
+            }
+            ExitCode::SUCCESS
+        }
+        Command::Check { scene } => match scene::load(&scene, &Overrides::default()) {
+            Ok(s) => {
+                println!(
+                    "{}: ok ({} particles, {} boundary triangles, kernel {}, model {})",
+                    s.name,
+                    s.particles.len(),
+                    s.triangles.len(),
+                    s.kernel.name(),
+                    s.model.name()
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Command::Run {
+            scene,
+            out,
+            quick,
+            model,
+            kernel,
+            end_time,
+            spacing,
+            no_vtk,
+            no_frames,
+            no_progress,
+        } => {
+            let ov = match overrides(quick, model, kernel, end_time, spacing) {
+                Ok(o) => o,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            let s = match scene::load(&scene, &ov) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            let out = out.unwrap_or_else(|| PathBuf::from("out").join(&s.name));
+            let mut opts = sim::run::RunOptions::new(&out);
+            opts.vtk = !no_vtk;
+            opts.frames = !no_frames;
+            opts.progress = !no_progress;
+            eprintln!(
+                "running {} ({} particles, spacing {} m, h = {} m, kernel {}, model {}) into {}",
+                s.name,
+                s.particles.len(),
+                s.spacing,
+                s.h(),
+                s.kernel.name(),
+                s.model.name(),
+                out.display()
+            );
+            match sim::run::run(&s, &opts) {
+                Ok(sum) => {
+                    println!(
+                        "{}: {} particles, {} steps, t = {:.4} s in {:.1} s ({:.3e} particle-steps/s); density error mean {:.3e} max {:.3e}; penetrations {}{}",
+                        sum.scene,
+                        sum.particles,
+                        sum.steps,
+                        sum.sim_time,
+                        sum.wall_time_s,
+                        sum.particle_steps_per_s,
+                        sum.mean_density_error,
+                        sum.max_density_error,
+                        sum.penetrations,
+                        sum.front_deviation
+                            .map(|d| format!("; front deviation from Martin & Moyce {:.1} %", 100.0 * d))
+                            .unwrap_or_default()
+                    );
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+    }
+}

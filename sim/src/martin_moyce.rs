@@ -63,7 +63,10 @@ mod tests {
     fn the_data_itself_has_zero_deviation() {
         let series: Vec<[f64; 2]> = DATA.to_vec();
         assert_eq!(mean_deviation(&series, 3.5), Some(0.0));
-        assert_eq!(interpolate(&series, 1.0), Some(1.217 + (1.0 - 0.832) / (1.219 - 0.832) * (1.474 - 1.217)));
+        assert_eq!(
+            interpolate(&series, 1.0),
+            Some(1.217 + (1.0 - 0.832) / (1.219 - 0.832) * (1.474 - 1.217))
+        );
         assert_eq!(mean_deviation(&series[..3], 3.5), None);
     }
 }

@@ -28,7 +28,12 @@ pub fn write_vtp(
     let mut blobs: Vec<Vec<u8>> = Vec::new();
     let mut xml = String::new();
     let mut offset = 0usize;
-    let mut array = |xml: &mut String, blobs: &mut Vec<Vec<u8>>, ty: &str, name: &str, comps: usize, data: Vec<u8>| {
+    let mut array = |xml: &mut String,
+                     blobs: &mut Vec<Vec<u8>>,
+                     ty: &str,
+                     name: &str,
+                     comps: usize,
+                     data: Vec<u8>| {
         xml.push_str(&format!(
             "        <DataArray type=\"{ty}\" Name=\"{name}\" NumberOfComponents=\"{comps}\" format=\"appended\" offset=\"{offset}\"/>\n"
         ));
@@ -75,11 +80,7 @@ pub fn write_vtp(
             i32s(&mut p.iter().flat_map(|t| t.iter().copied())),
             i32s(&mut (1..=p.len() as u32).map(|k| 3 * k)),
         ),
-        None => (
-            "Verts",
-            i32s(&mut (0..n as u32)),
-            i32s(&mut (1..=n as u32)),
-        ),
+        None => ("Verts", i32s(&mut (0..n as u32)), i32s(&mut (1..=n as u32))),
     };
     xml.push_str(&format!("      <{tag}>\n"));
     array(&mut xml, &mut blobs, "Int32", "connectivity", 1, conn);

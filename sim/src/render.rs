@@ -74,11 +74,31 @@ impl Frame {
     pub fn draw_triangles(&mut self, tris: &[[P2; 3]]) {
         for t in tris {
             let px = t.map(|p| self.to_px(p));
-            let x0 = px.iter().map(|p| p.0).fold(f64::INFINITY, f64::min).floor().max(0.0) as usize;
-            let x1 = (px.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max).ceil().max(0.0) as usize)
+            let x0 = px
+                .iter()
+                .map(|p| p.0)
+                .fold(f64::INFINITY, f64::min)
+                .floor()
+                .max(0.0) as usize;
+            let x1 = (px
+                .iter()
+                .map(|p| p.0)
+                .fold(f64::NEG_INFINITY, f64::max)
+                .ceil()
+                .max(0.0) as usize)
                 .min(self.width);
-            let y0 = px.iter().map(|p| p.1).fold(f64::INFINITY, f64::min).floor().max(0.0) as usize;
-            let y1 = (px.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max).ceil().max(0.0) as usize)
+            let y0 = px
+                .iter()
+                .map(|p| p.1)
+                .fold(f64::INFINITY, f64::min)
+                .floor()
+                .max(0.0) as usize;
+            let y1 = (px
+                .iter()
+                .map(|p| p.1)
+                .fold(f64::NEG_INFINITY, f64::max)
+                .ceil()
+                .max(0.0) as usize)
                 .min(self.height);
             let tp = px.map(|(x, y)| P2::new(x, y));
             for y in y0..y1 {
@@ -136,7 +156,6 @@ impl Frame {
 }
 
 /// An animated GIF preview, frames appended one by one.
-#[derive(Debug)]
 pub struct Preview {
     enc: gif::Encoder<BufWriter<File>>,
     width: u16,
@@ -144,12 +163,24 @@ pub struct Preview {
     step: usize,
 }
 
+impl std::fmt::Debug for Preview {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Preview")
+            .field("width", &self.width)
+            .field("height", &self.height)
+            .finish_non_exhaustive()
+    }
+}
+
 impl Preview {
     /// Starts a preview of frames of `width × height`, downsampled by `step` (≥ 1).
     pub fn create(path: &Path, width: usize, height: usize, step: usize) -> io::Result<Preview> {
         let step = step.max(1);
         let (w, h) = ((width / step).max(1), (height / step).max(1));
-        let (w, h) = (w.min(u16::MAX as usize) as u16, h.min(u16::MAX as usize) as u16);
+        let (w, h) = (
+            w.min(u16::MAX as usize) as u16,
+            h.min(u16::MAX as usize) as u16,
+        );
         let file = BufWriter::new(File::create(path)?);
         let mut enc = gif::Encoder::new(file, w, h, &palette()).map_err(io::Error::other)?;
         enc.set_repeat(gif::Repeat::Infinite)

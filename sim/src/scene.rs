@@ -467,7 +467,10 @@ fn finite_pt(c: &Ctx, v: &Spanned<[f64; 2]>, what: &str) -> Result<P2, SceneErro
 fn positive(c: &Ctx, v: &Spanned<f64>, what: &str) -> Result<f64, SceneError> {
     let x = *v.get_ref();
     if !(x.is_finite() && x > 0.0) {
-        return Err(c.err(v.span(), format!("{what} must be a positive number, got {x}")));
+        return Err(c.err(
+            v.span(),
+            format!("{what} must be a positive number, got {x}"),
+        ));
     }
     Ok(x)
 }
@@ -484,11 +487,7 @@ fn non_negative(c: &Ctx, v: &Spanned<f64>, what: &str) -> Result<f64, SceneError
 }
 
 /// A closed ring as written (first vertex repeated at the end) → vertices without the repeat.
-fn closed_ring(
-    c: &Ctx,
-    v: &Spanned<Vec<[f64; 2]>>,
-    what: &str,
-) -> Result<Vec<P2>, SceneError> {
+fn closed_ring(c: &Ctx, v: &Spanned<Vec<[f64; 2]>>, what: &str) -> Result<Vec<P2>, SceneError> {
     let pts: Vec<P2> = v.get_ref().iter().map(|p| P2::new(p[0], p[1])).collect();
     if pts.iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
         return Err(c.err(v.span(), format!("{what}: coordinates must be finite")));
@@ -599,7 +598,9 @@ impl Scene {
         if !(1.0..=6.0).contains(&support_factor) {
             return Err(c.err(
                 file.physics.support.span(),
-                format!("physics.support (h / spacing) must be between 1 and 6, got {support_factor}"),
+                format!(
+                    "physics.support (h / spacing) must be between 1 and 6, got {support_factor}"
+                ),
             ));
         }
         let [gx, gy] = *file.physics.gravity.get_ref();
@@ -629,7 +630,10 @@ impl Scene {
         let s = &file.solver;
         let cfl = positive(&c, &s.cfl, "solver.cfl")?;
         if cfl > 1.0 {
-            return Err(c.err(s.cfl.span(), format!("solver.cfl must be at most 1, got {cfl}")));
+            return Err(c.err(
+                s.cfl.span(),
+                format!("solver.cfl must be at most 1, got {cfl}"),
+            ));
         }
         let density_tolerance = positive(&c, &s.density_tolerance, "solver.density_tolerance")?;
         let divergence_tolerance =
@@ -685,10 +689,9 @@ impl Scene {
                         }
                         let a2 = geometry::orient(v[0], v[1], v[2]);
                         if a2 == 0.0 {
-                            return Err(c.err(
-                                tris.span(),
-                                format!("{what}: triangle {ti} has zero area"),
-                            ));
+                            return Err(
+                                c.err(tris.span(), format!("{what}: triangle {ti} has zero area"))
+                            );
                         }
                         let v = if a2 < 0.0 { [v[0], v[2], v[1]] } else { v };
                         triangles.push(BoundaryTriangle {
@@ -743,7 +746,10 @@ impl Scene {
                             format!("{what}: max must be above and to the right of min"),
                         ));
                     }
-                    (lattice_rect(lo, hi, spacing), mn.span().start..mx.span().end)
+                    (
+                        lattice_rect(lo, hi, spacing),
+                        mn.span().start..mx.span().end,
+                    )
                 }
                 (None, None, Some(poly)) => {
                     let ring = closed_ring(&c, poly, &format!("{what}: polygon"))?;

@@ -208,7 +208,9 @@ impl<K: Kernel> Sim<K> {
         let g = scene.gravity.norm();
         let (plo, phi) = geometry::bbox(&scene.particles);
         let height = (phi.y - plo.y).max(phi.x - plo.x).max(dx);
-        let v_ref = (2.0 * g * height).sqrt().max(scene.solver.cfl * dx / scene.solver.max_dt);
+        let v_ref = (2.0 * g * height)
+            .sqrt()
+            .max(scene.solver.cfl * dx / scene.solver.max_dt);
         let nv = mesh.vertices.len();
         let mut sim = Sim {
             h,
@@ -319,7 +321,12 @@ impl<K: Kernel> Sim<K> {
                 bc.closest.clear();
                 bc.gk.clear();
                 let start = b * BLOCK;
-                for (l, ((gb, m0b), wd)) in gb.iter_mut().zip(m0b.iter_mut()).zip(wd.iter_mut()).enumerate() {
+                for (l, ((gb, m0b), wd)) in gb
+                    .iter_mut()
+                    .zip(m0b.iter_mut())
+                    .zip(wd.iter_mut())
+                    .enumerate()
+                {
                     bc.off.push(bc.tri.len() as u32);
                     let xi = x[start + l];
                     let mut m0 = 0.0;
@@ -544,7 +551,8 @@ impl<K: Kernel> Sim<K> {
                             let j = blk.j[k] as usize;
                             let xij = x[i] - x[j];
                             let vij = v[i] - v[j];
-                            s += blk.grad[k] * (vij.dot(&xij) / (rho[j] * (xij.norm_squared() + 0.01 * h2)));
+                            s += blk.grad[k]
+                                * (vij.dot(&xij) / (rho[j] * (xij.norm_squared() + 0.01 * h2)));
                         }
                         ai += s * (LAPLACE * nu * m);
                     }
@@ -620,7 +628,8 @@ impl<K: Kernel> Sim<K> {
                         BoundaryModel::MlsContact => {
                             a -= gb[i] * ki;
                             for c in bc.off[l] as usize..bc.off[l + 1] as usize {
-                                let terms = &bc.mls[bc.mls_off[c] as usize..bc.mls_off[c + 1] as usize];
+                                let terms =
+                                    &bc.mls[bc.mls_off[c] as usize..bc.mls_off[c + 1] as usize];
                                 let pb = terms
                                     .iter()
                                     .map(|t| t.c * press[t.j as usize])
@@ -686,13 +695,26 @@ impl<K: Kernel> Sim<K> {
                 .map(|(s, r)| (r + dt * s - rho0).max(0.0))
                 .sum::<f64>()
                 / (n * rho0);
+            if std::env::var_os("SIM_DEBUG").is_some() {
+                let kmax = self.kappa.iter().cloned().fold(0.0, f64::max);
+                let vmax = self.v.iter().map(|v| v.norm()).fold(0.0, f64::max);
+                eprintln!("density it {it} err {err:.3e} kmax {kmax:.3e} vmax {vmax:.3e}");
+            }
             if (it >= MIN_DENSITY_ITERATIONS && err <= tol) || it >= cap {
                 return (it, it >= cap && err > tol);
             }
-            let inv_dt2 = 1.0 / (dt * dt);
+            let omega: f64 = std::env::var("SIM_OMEGA")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(1.0);
+            let inv_dt2 = omega / (dt * dt);
             self.kappa
                 .par_iter_mut()
-                .zip(self.src.par_iter().zip(self.rho.par_iter().zip(self.alpha.par_iter())))
+                .zip(
+                    self.src
+                        .par_iter()
+                        .zip(self.rho.par_iter().zip(self.alpha.par_iter())),
+                )
                 .for_each(|(k, (s, (r, a)))| {
                     *k = (*k + (r + dt * s - rho0) * a * inv_dt2).max(0.0);
                 });
@@ -712,6 +734,9 @@ impl<K: Kernel> Sim<K> {
             self.apply_pressure(false, dt);
             self.density_rate();
             let err: f64 = self.src.par_iter().map(|s| s.max(0.0)).sum::<f64>() * dt / (n * rho0);
+            if std::env::var_os("SIM_DEBUG").is_some() {
+                eprintln!("divergence it {it} err {err:.3e}");
+            }
             if err <= tol || it >= cap {
                 return (it, it >= cap && err > tol);
             }
@@ -777,7 +802,12 @@ impl<K: Kernel> Sim<K> {
             step: self.steps,
             reason,
         };
-        if !vmax.is_finite() || self.x.par_iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
+        if !vmax.is_finite()
+            || self
+                .x
+                .par_iter()
+                .any(|p| !(p.x.is_finite() && p.y.is_finite()))
+        {
             return Err(bad("a position or velocity is NaN or infinite".into()));
         }
         if vmax > 50.0 * self.v_ref {
@@ -842,6 +872,11 @@ impl<K: Kernel> Sim<K> {
 
     /// Potential energy `−Σ m g·x`.
     pub fn potential_energy(&self) -> f64 {
-        -self.mass * self.x.par_iter().map(|x| self.gravity.dot(&x.coords)).sum::<f64>()
+        -self.mass
+            * self
+                .x
+                .par_iter()
+                .map(|x| self.gravity.dot(&x.coords))
+                .sum::<f64>()
     }
 }

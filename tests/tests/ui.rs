@@ -12,6 +12,8 @@ fn ui() {
         "jump",
         "breakpoints",
         "syntax",
+        "not_normalisable",
+        "crate_path",
     ] {
         t.compile_fail(format!("ui/{category}/*.rs"));
     }

@@ -1,7 +1,8 @@
 //! Kernels declared outside the `integrals` crate, with `integrals::kernel!`, are the same as the
 //! built-in ones: same constants, and bit-identical integrals.
 
-use integrals::{Kernel, Triangle};
+use integrals::dd::DD;
+use integrals::{Kernel, Precision, Triangle};
 use nalgebra::Point2;
 
 integrals::kernel! {
@@ -78,9 +79,16 @@ fn triangles() -> Vec<(Triangle, Point2<f64>, f64)> {
 }
 
 fn assert_bit_identical<A: Kernel, B: Kernel>() {
-    for (i, (tri, x, h)) in triangles().iter().enumerate() {
-        let a = integrals::integrate::<A>(tri, *x, *h).unwrap();
-        let b = integrals::integrate::<B>(tri, *x, *h).unwrap();
+    let cases = triangles()
+        .into_iter()
+        .flat_map(|c| [Precision::Exact, Precision::Fast].map(|p| (c.0, c.1, c.2, p)));
+    for (i, (tri, x, h, precision)) in cases.enumerate() {
+        let a = integrals::integrate_with::<A>(&tri, x, h, precision).unwrap();
+        let b = integrals::integrate_with::<B>(&tri, x, h, precision).unwrap();
+        if precision == Precision::Exact {
+            // `integrate` is the exact one.
+            assert_eq!(a, integrals::integrate::<A>(&tri, x, h).unwrap());
+        }
         let bits = |r: &integrals::TriangleIntegrals| {
             let mut v: Vec<u64> = r.value_weights().iter().map(|x| x.to_bits()).collect();
             for g in r.gradient_weights() {
@@ -93,7 +101,7 @@ fn assert_bit_identical<A: Kernel, B: Kernel>() {
             ]);
             v
         };
-        assert_eq!(bits(&a), bits(&b), "triangle {i}");
+        assert_eq!(bits(&a), bits(&b), "case {i}");
     }
     // And the generated functions themselves, zone by zone.
     for zone in 0..=A::BREAKPOINTS.len() {
@@ -107,6 +115,15 @@ fn assert_bit_identical<A: Kernel, B: Kernel>() {
             assert_eq!(A::g0_alg(zone, s, d, rho), B::g0_alg(zone, s, d, rho));
             assert_eq!(A::g1_alg(zone, s, d, rho), B::g1_alg(zone, s, d, rho));
             assert_eq!(A::m0_trans(zone, d), B::m0_trans(zone, d));
+            assert_eq!(A::m1_trans(zone, d), B::m1_trans(zone, d));
+            assert_eq!(A::g0_trans(zone, d), B::g0_trans(zone, d));
+            assert_eq!(A::g1_trans(zone, d), B::g1_trans(zone, d));
+            // In double-double too (both halves of every coefficient).
+            let (s, d, rho) = (DD::from_f64(s), DD::from_f64(d), DD::from_f64(rho));
+            assert_eq!(A::m0_alg(zone, s, d, rho), B::m0_alg(zone, s, d, rho));
+            assert_eq!(A::m1_alg(zone, s, d, rho), B::m1_alg(zone, s, d, rho));
+            assert_eq!(A::g0_alg(zone, s, d, rho), B::g0_alg(zone, s, d, rho));
+            assert_eq!(A::g1_alg(zone, s, d, rho), B::g1_alg(zone, s, d, rho));
             assert_eq!(A::g1_trans(zone, d), B::g1_trans(zone, d));
         }
     }
@@ -128,6 +145,7 @@ fn single_piece_user_kernel_equals_builtin_wendland2() {
         B::INFO.normalization_f64.to_bits()
     );
     assert_eq!(Wendland2::BREAKPOINTS, B::BREAKPOINTS);
+    assert_eq!(Wendland2::BREAKPOINTS_LO, B::BREAKPOINTS_LO);
     assert_eq!(Wendland2::BREAKPOINTS, &[1.0]);
     assert_eq!(
         Wendland2::PHI_ONE.map(f64::to_bits),
@@ -143,6 +161,7 @@ fn piecewise_user_kernel_equals_builtin_cubic() {
     assert_eq!(UserCubic::INFO, B::INFO);
     assert_eq!(UserCubic::INFO.normalization, "80/(7π)");
     assert_eq!(UserCubic::BREAKPOINTS, B::BREAKPOINTS);
+    assert_eq!(UserCubic::BREAKPOINTS_LO, B::BREAKPOINTS_LO);
     assert_eq!(UserCubic::BREAKPOINTS, &[0.5, 1.0]);
     assert_eq!(
         UserCubic::PHI_ONE.map(f64::to_bits),

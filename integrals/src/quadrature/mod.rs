@@ -54,12 +54,25 @@
 //! ```
 
 pub mod gauss_legendre;
+pub mod shape;
 
 use crate::error::IntegralError;
 use crate::geometry::Triangle;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
 use gauss_legendre::Rule;
+use shape::Shape;
+
+/// Where the quadrature takes the kernel's point values `w(q)`, `w'(q)` from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum KernelValues {
+    /// Rebuilt from the declaration in [`Kernel::INFO`] in a well-conditioned (Chebyshev) form
+    /// ([`Shape`]): absolute error of a few ulps.
+    #[default]
+    Declared,
+    /// The generated [`Kernel::w`] / [`Kernel::dw`] (expanded monomials, Horner).
+    Generated,
+}
 
 /// Integrals of one particle against one triangle computed by [quadrature](self).
 ///
@@ -140,6 +153,8 @@ pub struct Options {
     pub max_depth: u32,
     /// Budget of rays for one triangle; refinement stops (with `converged = false`) beyond it.
     pub max_evaluations: usize,
+    /// Source of the kernel's point values.
+    pub kernel_values: KernelValues,
 }
 
 impl Default for Options {
@@ -150,6 +165,7 @@ impl Default for Options {
             r_order: 16,
             max_depth: 52,
             max_evaluations: 2_000_000,
+            kernel_values: KernelValues::Declared,
         }
     }
 }
@@ -181,7 +197,7 @@ pub fn integrate_with<K: Kernel>(
     opts: &Options,
 ) -> Result<Reference, IntegralError> {
     let u = normalize(tri, x, h)?;
-    let Some(setup) = Setup::<K>::new(u, opts.theta_order, opts.r_order) else {
+    let Some(setup) = Setup::<K>::new(u, opts.theta_order, opts.r_order, opts.kernel_values) else {
         return Ok(Reference::zero());
     };
     let mut st = State {
@@ -221,7 +237,7 @@ pub fn polar_gauss<K: Kernel>(
     r_order: usize,
 ) -> Result<Reference, IntegralError> {
     let u = normalize(tri, x, h)?;
-    let Some(setup) = Setup::<K>::new(u, theta_order, r_order) else {
+    let Some(setup) = Setup::<K>::new(u, theta_order, r_order, KernelValues::Declared) else {
         return Ok(Reference::zero());
     };
     let mut acc = [0.0; N];
@@ -333,12 +349,19 @@ struct Setup<K> {
     edges: [(Vector, Real); 3],
     theta: &'static Rule,
     r: &'static Rule,
+    /// `None`: the generated `K::w`, `K::dw`.
+    shape: Option<&'static Shape>,
     _k: std::marker::PhantomData<K>,
 }
 
 impl<K: Kernel> Setup<K> {
     /// `None` for a zero-area triangle (all integrals are exactly zero).
-    fn new(u: [Point; 3], theta_order: usize, r_order: usize) -> Option<Self> {
+    fn new(
+        u: [Point; 3],
+        theta_order: usize,
+        r_order: usize,
+        values: KernelValues,
+    ) -> Option<Self> {
         let u = u.map(|p| p.coords);
         let area2 = cross(u[1] - u[0], u[2] - u[0]);
         if area2 == 0.0 || !area2.is_finite() {
@@ -361,6 +384,10 @@ impl<K: Kernel> Setup<K> {
             edges,
             theta: gauss_legendre::rule(theta_order),
             r: gauss_legendre::rule(r_order),
+            shape: match values {
+                KernelValues::Declared => Some(Shape::of::<K>()),
+                KernelValues::Generated => None,
+            },
             _k: std::marker::PhantomData,
         })
     }
@@ -507,9 +534,13 @@ impl<K: Kernel> Setup<K> {
             let r = mid + half * t;
             let wt = weight * half * w * r;
             let p = e * r;
-            let f = wt * K::w(r);
+            let (w0, w1) = match self.shape {
+                Some(s) => (s.w(r), s.dw(r)),
+                None => (K::w(r), K::dw(r)),
+            };
+            let f = wt * w0;
             // −w'(r)·(u/|u|): the gradient with respect to the particle (x − x' = −h u).
-            let gm = -wt * K::dw(r);
+            let gm = -wt * w1;
             let (gx, gy) = (gm * e.x, gm * e.y);
             for i in 0..3 {
                 let lam = cross(u[(i + 1) % 3] - p, u[(i + 2) % 3] - p) / self.area2;

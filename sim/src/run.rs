@@ -1,0 +1,394 @@
+//! Running a scene: the time loop, outputs (VTK, PNG frames, GIF preview, `diagnostics.csv`,
+//! `summary.json`), the progress bar, and the stop on a blow-up (outputs so far are kept).
+
+use std::fmt;
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use integrals::kernels::{Cubic, Poly6, Quintic, Wendland2, Wendland4, Wendland6};
+use integrals::Kernel;
+
+use crate::martin_moyce;
+use crate::output::{self, Diagnostics, Field};
+use crate::render::{Frame, Preview};
+use crate::scene::{KernelChoice, Scene};
+use crate::solver::{BlowUp, Sim};
+
+/// What to write and show.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Output directory (created).
+    pub out_dir: PathBuf,
+    /// Show a progress bar on the terminal.
+    pub progress: bool,
+    /// Write VTK files.
+    pub vtk: bool,
+    /// Write PNG frames and the GIF preview.
+    pub frames: bool,
+    /// Frame width in pixels.
+    pub frame_width: usize,
+}
+
+impl RunOptions {
+    /// Everything on, into `out_dir`.
+    pub fn new(out_dir: impl Into<PathBuf>) -> RunOptions {
+        RunOptions {
+            out_dir: out_dir.into(),
+            progress: true,
+            vtk: true,
+            frames: true,
+            frame_width: 800,
+        }
+    }
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Summary {
+    /// Scene name.
+    pub scene: String,
+    /// `"ok"`, or why the run stopped early.
+    pub status: String,
+    /// Kernel name.
+    pub kernel: String,
+    /// Boundary pressure model.
+    pub boundary_model: String,
+    /// Particle spacing (m).
+    pub spacing: f64,
+    /// Support radius (m).
+    pub h: f64,
+    /// Boundary triangles.
+    pub triangles: usize,
+    /// Fluid particles.
+    pub particles: usize,
+    /// Time steps taken.
+    pub steps: usize,
+    /// Simulated time (s).
+    pub sim_time: f64,
+    /// Wall-clock time of the whole run, outputs included (s).
+    pub wall_time_s: f64,
+    /// `particles · steps / wall_time_s`.
+    pub particle_steps_per_s: f64,
+    /// Time statistics are taken from (s).
+    pub statistics_from: f64,
+    /// Largest `max(ρ − ρ₀, 0)/ρ₀` of any particle at any step with `t ≥ statistics_from`.
+    pub max_density_error: f64,
+    /// Time average over the steps with `t ≥ statistics_from` of the mean of `max(ρ − ρ₀, 0)/ρ₀`.
+    pub mean_density_error: f64,
+    /// Particle-steps in which a particle was inside a boundary triangle.
+    pub penetrations: usize,
+    /// Average density-solver iterations per step.
+    pub mean_density_iterations: f64,
+    /// Average divergence-solver iterations per step.
+    pub mean_divergence_iterations: f64,
+    /// Steps in which a solver stopped at its iteration cap.
+    pub iteration_cap_hits: usize,
+    /// Dam breaks: `[T, Z]` at every output, `T = t √(2g/a)`, `Z = front / a`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub front: Option<Vec<[f64; 2]>>,
+    /// Dam breaks: mean relative deviation of `Z` from Martin & Moyce for `T ≤ 3.5`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub front_deviation: Option<f64>,
+}
+
+/// Why a run failed.
+#[derive(Debug)]
+pub enum RunError {
+    /// An output could not be written.
+    Io(PathBuf, std::io::Error),
+    /// The simulation blew up; the outputs up to then (and `summary.json`) were written.
+    BlowUp(BlowUp, Box<Summary>),
+}
+
+impl fmt::Display for RunError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            RunError::Io(p, e) => write!(f, "cannot write {}: {e}", p.display()),
+            RunError::BlowUp(b, _) => write!(f, "{b} (outputs so far are kept)"),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
+
+fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, RunError> {
+    r.map_err(|e| RunError::Io(path.to_path_buf(), e))
+}
+
+/// Runs a scene with its kernel (the one dispatch from a kernel name to a type).
+pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
+    match scene.kernel {
+        KernelChoice::Wendland2 => run_with::<Wendland2>(scene, opts),
+        KernelChoice::Wendland4 => run_with::<Wendland4>(scene, opts),
+        KernelChoice::Wendland6 => run_with::<Wendland6>(scene, opts),
+        KernelChoice::Cubic => run_with::<Cubic>(scene, opts),
+        KernelChoice::Quintic => run_with::<Quintic>(scene, opts),
+        KernelChoice::Poly6 => run_with::<Poly6>(scene, opts),
+    }
+}
+
+/// The surge front `Z` of a dam break: the largest `x + Δx/2` of any particle with at least
+/// three neighbours (so lone droplets do not count), from the back wall, over `a`.
+pub fn front<K: Kernel>(sim: &Sim<K>, scene: &Scene) -> f64 {
+    let Some(d) = scene.dam_break else {
+        return f64::NAN;
+    };
+    let xmax = sim
+        .x
+        .iter()
+        .zip(&sim.neighbours)
+        .filter(|(_, n)| **n >= 3)
+        .map(|(p, _)| p.x)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (xmax + 0.5 * sim.dx - d.back_wall) / d.a
+}
+
+/// `T = t √(2g/a)` of a dam break.
+pub fn dimensionless_time(scene: &Scene, t: f64) -> f64 {
+    match scene.dam_break {
+        Some(d) => t * (2.0 * scene.gravity.norm() / d.a).sqrt(),
+        None => t,
+    }
+}
+
+struct Writer<'a> {
+    scene: &'a Scene,
+    opts: &'a RunOptions,
+    csv: fs::File,
+    pvd: Vec<(f64, String)>,
+    preview: Option<Preview>,
+    frame_no: usize,
+    tris: Vec<[crate::geometry::P2; 3]>,
+    colour_scale: f64,
+}
+
+impl Writer<'_> {
+    fn output<K: Kernel>(&mut self, sim: &Sim<K>, row: &Diagnostics) -> Result<(), RunError> {
+        let out = &self.opts.out_dir;
+        let path = out.join("diagnostics.csv");
+        io(&path, writeln!(self.csv, "{}", row.row()))?;
+        let pressure = sim.pressure();
+        if self.opts.vtk {
+            let name = format!("particles_{:05}.vtp", self.frame_no);
+            let path = out.join(&name);
+            io(
+                &path,
+                output::write_vtp(
+                    &path,
+                    &sim.x,
+                    None,
+                    &[
+                        Field::Vector("velocity", &sim.v),
+                        Field::Scalar("density", &sim.rho),
+                        Field::Scalar("pressure", &pressure),
+                        Field::Scalar("id", &sim.id.iter().map(|&i| i as f64).collect::<Vec<_>>()),
+                    ],
+                ),
+            )?;
+            self.pvd.push((sim.time, name));
+            let path = out.join("particles.pvd");
+            io(&path, output::write_pvd(&path, &self.pvd))?;
+        }
+        if self.opts.frames {
+            let mut frame = Frame::new(
+                self.scene.domain_min,
+                self.scene.domain_max,
+                self.opts.frame_width,
+            );
+            frame.draw_triangles(&self.tris);
+            let values: Vec<f64> = if self.scene.dam_break.is_some() {
+                sim.v.iter().map(|v| v.norm()).collect()
+            } else {
+                pressure
+            };
+            frame.draw_particles(&sim.x, &values, 0.0, self.colour_scale, sim.dx);
+            let path = out.join(format!("frame_{:05}.png", self.frame_no));
+            io(&path, frame.write_png(&path))?;
+            if self.preview.is_none() {
+                let step = (frame.width / 400).max(1);
+                let path = out.join("preview.gif");
+                self.preview = Some(io(
+                    &path,
+                    Preview::create(&path, frame.width, frame.height, step),
+                )?);
+            }
+            if let Some(p) = &mut self.preview {
+                let path = out.join("preview.gif");
+                io(&path, p.push(&frame, 8))?;
+            }
+        }
+        self.frame_no += 1;
+        Ok(())
+    }
+}
+
+#[derive(Default)]
+struct Stats {
+    mean_sum: f64,
+    max: f64,
+    samples: usize,
+    density_iterations: usize,
+    divergence_iterations: usize,
+    cap_hits: usize,
+}
+
+fn run_with<K: Kernel>(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
+    let started = Instant::now();
+    let out = &opts.out_dir;
+    io(out, fs::create_dir_all(out))?;
+    let mut sim = Sim::<K>::new(scene);
+    if opts.vtk {
+        let path = out.join("boundary.vtp");
+        io(
+            &path,
+            output::write_vtp(&path, &sim.mesh.vertices, Some(&sim.mesh.tris), &[]),
+        )?;
+    }
+    let csv_path = out.join("diagnostics.csv");
+    let mut csv = io(&csv_path, fs::File::create(&csv_path))?;
+    io(&csv_path, writeln!(csv, "{}", Diagnostics::HEADER))?;
+    let g = scene.gravity.norm();
+    let (lo, hi) = crate::geometry::bbox(&scene.particles);
+    let height = (hi.y - lo.y + scene.spacing).max(scene.spacing);
+    let colour_scale = if scene.dam_break.is_some() {
+        sim.v_ref
+    } else {
+        (scene.rest_density * g * height).max(1e-9)
+    };
+    let mut w = Writer {
+        scene,
+        opts,
+        csv,
+        pvd: Vec::new(),
+        preview: None,
+        frame_no: 0,
+        tris: sim.mesh.corners.clone(),
+        colour_scale,
+    };
+    let bar = if opts.progress {
+        let b = ProgressBar::new(1000);
+        b.set_style(
+            ProgressStyle::with_template(
+                "{spinner} {msg} [{bar:30}] {percent:>3}% {elapsed_precise} ETA {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b.set_message(format!("{} ({} particles)", scene.name, sim.len()));
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+
+    let mut stats = Stats::default();
+    let mut fronts: Vec<[f64; 2]> = Vec::new();
+    let mut last = Default::default();
+    let diag = |sim: &Sim<K>, last: &crate::solver::StepStats| {
+        let (mean, max) = sim.density_error();
+        Diagnostics {
+            time: sim.time,
+            dt: last.dt,
+            steps: sim.steps,
+            density_iterations: last.density_iterations,
+            divergence_iterations: last.divergence_iterations,
+            mean_density_error: mean,
+            max_density_error: max,
+            kinetic_energy: sim.kinetic_energy(),
+            potential_energy: sim.potential_energy(),
+            front: front(&sim, scene),
+            penetrations: sim.penetrations,
+        }
+    };
+    let row = diag(&sim, &last);
+    if scene.dam_break.is_some() {
+        fronts.push([0.0, row.front]);
+    }
+    w.output(&sim, &row)?;
+
+    let mut next_output = 1usize;
+    let eps = 1e-9 * scene.output_interval;
+    let mut failure = None;
+    while sim.time < scene.end_time - eps {
+        let t_out = (next_output as f64 * scene.output_interval).min(scene.end_time);
+        let rem = t_out - sim.time;
+        let (dt_cfl, _) = sim.cfl_dt();
+        let limit = if rem <= dt_cfl {
+            rem
+        } else if rem < 2.0 * dt_cfl {
+            0.5 * rem
+        } else {
+            f64::INFINITY
+        };
+        match sim.step(limit) {
+            Ok(s) => last = s,
+            Err(b) => {
+                failure = Some(b);
+                break;
+            }
+        }
+        stats.density_iterations += last.density_iterations;
+        stats.divergence_iterations += last.divergence_iterations;
+        stats.cap_hits += last.hit_iteration_cap as usize;
+        if sim.time >= scene.statistics_from - eps {
+            let (mean, max) = sim.density_error();
+            stats.mean_sum += mean;
+            stats.max = stats.max.max(max);
+            stats.samples += 1;
+        }
+        if sim.time >= t_out - eps {
+            let row = diag(&sim, &last);
+            if scene.dam_break.is_some() {
+                fronts.push([dimensionless_time(scene, sim.time), row.front]);
+            }
+            w.output(&sim, &row)?;
+            next_output += 1;
+        }
+        bar.set_position(((sim.time / scene.end_time) * 1000.0).round() as u64);
+    }
+    if failure.is_some() {
+        // Keep the state at the failure for inspection.
+        let row = diag(&sim, &last);
+        w.output(&sim, &row)?;
+    }
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let steps = sim.steps.max(1) as f64;
+    let front_deviation = scene
+        .dam_break
+        .and_then(|_| martin_moyce::mean_deviation(&fronts, 3.5));
+    let summary = Summary {
+        scene: scene.name.clone(),
+        status: failure
+            .as_ref()
+            .map_or_else(|| "ok".to_string(), |b| b.to_string()),
+        kernel: scene.kernel.name().to_string(),
+        boundary_model: scene.model.name().to_string(),
+        spacing: scene.spacing,
+        h: scene.h(),
+        triangles: sim.mesh.tris.len(),
+        particles: sim.len(),
+        steps: sim.steps,
+        sim_time: sim.time,
+        wall_time_s: wall,
+        particle_steps_per_s: sim.len() as f64 * sim.steps as f64 / wall.max(1e-9),
+        statistics_from: scene.statistics_from,
+        max_density_error: stats.max,
+        mean_density_error: stats.mean_sum / stats.samples.max(1) as f64,
+        penetrations: sim.penetrations,
+        mean_density_iterations: stats.density_iterations as f64 / steps,
+        mean_divergence_iterations: stats.divergence_iterations as f64 / steps,
+        iteration_cap_hits: stats.cap_hits,
+        front: scene.dam_break.map(|_| fronts.clone()),
+        front_deviation,
+    };
+    let path = out.join("summary.json");
+    let json = serde_json::to_string_pretty(&summary)
+        .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    io(&path, fs::write(&path, json + "\n"))?;
+    match failure {
+        Some(b) => Err(RunError::BlowUp(b, Box::new(summary))),
+        None => Ok(summary),
+    }
+}

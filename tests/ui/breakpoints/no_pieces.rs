@@ -1,0 +1,5 @@
+integrals::kernel! {
+    pub Bad = {};
+}
+
+fn main() {}
