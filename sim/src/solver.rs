@@ -9,7 +9,7 @@
 //!   mls-barycentric: ρ₀ Σ_T Σₖ (p_k/ρ₀²) Gₖ(T), p_k = MLS pressure at vertex k  (eq. 52)
 //!   mirror:          p_b = pᵢ
 //! αᵢ      = 1 / (|sᵢ|² + m² Σⱼ |∇Wᵢⱼ|²),  sᵢ = Σⱼ m ∇Wᵢⱼ + ρ₀ Σ_T G0(T)
-//! density solver:     κᵢ ← max(0, κᵢ + (ρᵢ* − ρ₀) αᵢ / Δt²),  ρᵢ* = ρᵢ + Δt Dρᵢ/Dt
+//! density solver:     κᵢ ← max(0, κᵢ + (ρᵢ* − ρ₀) αᵢ / Δt²),  ρᵢ* − ρ₀ = min(ρᵢ − ρ₀, 0.002 ρ₀) + Δt Dρᵢ/Dt
 //! divergence solver:  κᵢ ← max(0, κᵢ + (Dρᵢ/Dt) αᵢ / Δt)
 //! viscosity           aᵢ = 2(d+2) ν Σⱼ (m/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01h²) ∇Wᵢⱼ   (eq. 57)
 //! wall friction       aᵢ = −2(d+2) ν_w |nᵢ| / √(dᵢ² + 0.01h²) · (vᵢ − (vᵢ·n̂ᵢ)n̂ᵢ),  nᵢ = Σ_T G0  (eq. 54)
@@ -41,6 +41,16 @@ const BLOCK: usize = 256;
 const LAPLACE: f64 = 8.0;
 /// Minimum number of density-solver iterations (each one pressure update).
 const MIN_DENSITY_ITERATIONS: usize = 1;
+/// The largest existing compression `(ρ − ρ₀)/ρ₀` one step corrects. A larger one (from the
+/// initial lattice next to a wall, or after an iteration cap) is removed over several steps
+/// instead of with one huge velocity.
+const STATIC_CORRECTION_CAP: f64 = 2e-3;
+
+/// The existing density error the density solver corrects in this step.
+#[inline]
+fn static_error(rho: f64, rho0: f64) -> f64 {
+    (rho - rho0).min(STATIC_CORRECTION_CAP * rho0)
+}
 
 /// Neighbours of the particles of one block (compressed rows).
 #[derive(Debug, Default, Clone)]
@@ -692,7 +702,7 @@ impl<K: Kernel> Sim<K> {
                 .src
                 .par_iter()
                 .zip(self.rho.par_iter())
-                .map(|(s, r)| (r + dt * s - rho0).max(0.0))
+                .map(|(s, r)| (static_error(*r, rho0) + dt * s).max(0.0))
                 .sum::<f64>()
                 / (n * rho0);
             if std::env::var_os("SIM_DEBUG").is_some() {
@@ -716,7 +726,7 @@ impl<K: Kernel> Sim<K> {
                         .zip(self.rho.par_iter().zip(self.alpha.par_iter())),
                 )
                 .for_each(|(k, (s, (r, a)))| {
-                    *k = (*k + (r + dt * s - rho0) * a * inv_dt2).max(0.0);
+                    *k = (*k + (static_error(*r, rho0) + dt * s) * a * inv_dt2).max(0.0);
                 });
             it += 1;
         }

@@ -1,10 +1,16 @@
-//! Agreement with the high-precision fixtures (`tests/data`, copied from `shared/fixtures`).
+//! Agreement with the high-precision fixtures (`tests/data`, copied from `shared/fixtures`;
+//! 25-digit references from an independent arbitrary-precision integration).
+//!
+//! Error measures are those of DESIGN.md §3: absolute `|ΔV|` and `h|ΔG|`, and scaled (divided
+//! by `max(∫_T |W|, 1e-20)` resp. `max(∫_T |∇W|, 1e-20)`).
 
 use std::collections::BTreeMap;
 use tests::{errors, evaluate, load_fixtures, Errors};
 
-fn table() -> BTreeMap<(String, String), (usize, Errors)> {
-    let mut t: BTreeMap<(String, String), (usize, Errors)> = BTreeMap::new();
+type Table = BTreeMap<(String, String), (usize, Errors)>;
+
+fn table() -> Table {
+    let mut t: Table = BTreeMap::new();
     for c in load_fixtures() {
         let r = evaluate(&c).unwrap_or_else(|e| panic!("{}: {e}", c.id));
         let e = errors(&c, &r);
@@ -21,11 +27,94 @@ fn table() -> BTreeMap<(String, String), (usize, Errors)> {
 }
 
 #[test]
-fn print_error_table() {
-    for ((cat, k), (n, e)) in table() {
-        println!(
-            "{cat:<18} {k:<10} n={n:<4} absV={:.1e} absG={:.1e} scV={:.1e} scG={:.1e}",
-            e.abs_v, e.abs_g, e.scaled_v, e.scaled_g
-        );
+fn every_fixture_line_is_evaluated() {
+    let cases = load_fixtures();
+    assert_eq!(cases.len(), 1880);
+    for c in &cases {
+        let r = evaluate(c).unwrap_or_else(|e| panic!("{}: {e}", c.id));
+        let g = r.gradient_weights();
+        let all = r
+            .value_weights()
+            .into_iter()
+            .chain(g.iter().flat_map(|g| [g.x, g.y]))
+            .chain([r.value(), r.gradient().x, r.gradient().y]);
+        for v in all {
+            assert!(v.is_finite(), "{}: non-finite output", c.id);
+        }
+    }
+}
+
+/// Issue 3's bar on the ordinary categories: |ΔV| ≤ 1e-14, h|ΔG| ≤ 1e-13, for all six kernels.
+#[test]
+fn ordinary_categories_meet_the_triangle_integral_bar() {
+    let t = table();
+    let ordinary = [
+        "random",
+        "inside",
+        "outside",
+        "straddle",
+        "contains_disc",
+        "scaled",
+    ];
+    let mut kernels_seen = std::collections::BTreeSet::new();
+    for ((cat, k), (n, e)) in &t {
+        if !ordinary.contains(&cat.as_str()) {
+            continue;
+        }
+        kernels_seen.insert(k.clone());
+        assert!(*n > 0);
+        assert!(e.abs_v <= 1e-14, "{cat}/{k}: |ΔV| = {:e}", e.abs_v);
+        assert!(e.abs_g <= 1e-13, "{cat}/{k}: h|ΔG| = {:e}", e.abs_g);
+    }
+    assert_eq!(kernels_seen.len(), 6);
+}
+
+/// The stricter absolute bar (|ΔV| ≤ 2e-15, h|ΔG| ≤ 1e-14) on every category, hard cases
+/// included (vertex on the circle, tangent edges, particle on a vertex or an edge, tiny,
+/// degenerate, huge, breakpoint circles, far coordinates).
+#[test]
+fn every_category_meets_the_strict_absolute_bar() {
+    for ((cat, k), (_, e)) in table() {
+        assert!(e.abs_v <= 2e-15, "{cat}/{k}: |ΔV| = {:e}", e.abs_v);
+        assert!(e.abs_g <= 1e-14, "{cat}/{k}: h|ΔG| = {:e}", e.abs_g);
+    }
+}
+
+/// Triangles outside the support give exact zeros.
+#[test]
+fn outside_is_exactly_zero() {
+    for c in load_fixtures()
+        .into_iter()
+        .filter(|c| c.category == "outside")
+    {
+        let r = evaluate(&c).expect("valid");
+        assert_eq!(r.value(), 0.0, "{}", c.id);
+        assert_eq!(r.value_weights(), [0.0; 3], "{}", c.id);
+        for g in r.gradient_weights() {
+            assert_eq!((g.x, g.y), (0.0, 0.0), "{}", c.id);
+        }
+    }
+}
+
+/// Relative accuracy where the answer is not tiny: scaled error ≤ 1e-12 on the categories
+/// whose answers are well above the 1e-20 floor.
+#[test]
+fn scaled_error_on_well_sized_answers() {
+    let t = table();
+    for cat in [
+        "random",
+        "inside",
+        "straddle",
+        "contains_disc",
+        "scaled",
+        "huge",
+        "far_coords",
+    ] {
+        for ((c, k), (_, e)) in &t {
+            if c == cat {
+                assert!(e.scaled_v <= 1e-12, "{c}/{k}: scaled V {:e}", e.scaled_v);
+                assert!(e.scaled_g <= 1e-12, "{c}/{k}: scaled G {:e}", e.scaled_g);
+            }
+        }
     }
 }
