@@ -330,6 +330,7 @@ pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
             clippy::approx_constant,
             clippy::neg_multiply,
             clippy::double_parens,
+            clippy::possible_missing_comma,
             unused_variables,
             unused_parens
         )]

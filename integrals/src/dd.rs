@@ -233,7 +233,7 @@ impl DD {
         let r = self - DD::FRAC_PI_2.mul_f64(j);
         let r2 = r * r;
         // Taylor series in Horner form, |r| ≤ π/4: terms to r²⁷/27! reach 1e-33.
-        let sign = |k: usize| if k % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = |k: usize| if k.is_multiple_of(2) { 1.0 } else { -1.0 };
         let mut s = inv_fact(27).scale(sign(13));
         let mut c = inv_fact(28).scale(sign(14));
         for k in (0..13).rev() {

@@ -206,7 +206,13 @@ struct SolverFile {
     divergence_tolerance: Spanned<f64>,
     #[serde(default = "d_iter")]
     max_iterations: Spanned<i64>,
+    #[serde(default = "d_relax")]
+    relaxation: Spanned<f64>,
     max_dt: Option<Spanned<f64>>,
+}
+
+fn d_relax() -> Spanned<f64> {
+    Spanned::new(0..0, 0.5)
 }
 
 fn d_cfl() -> Spanned<f64> {
@@ -229,6 +235,7 @@ impl Default for SolverFile {
             density_tolerance: d_dens(),
             divergence_tolerance: d_div(),
             max_iterations: d_iter(),
+            relaxation: d_relax(),
             max_dt: None,
         }
     }
@@ -343,6 +350,8 @@ pub struct SolverParams {
     pub divergence_tolerance: f64,
     /// Iteration cap of each solver.
     pub max_iterations: usize,
+    /// Relaxation factor ω of the Jacobi pressure updates.
+    pub relaxation: f64,
     /// Upper bound of the time step.
     pub max_dt: f64,
 }
@@ -646,6 +655,14 @@ impl Scene {
             ));
         }
 
+        let relaxation = positive(&c, &s.relaxation, "solver.relaxation")?;
+        if relaxation > 1.0 {
+            return Err(c.err(
+                s.relaxation.span(),
+                format!("solver.relaxation must be in (0, 1], got {relaxation}"),
+            ));
+        }
+
         // Boundaries.
         let h = support_factor * spacing;
         let mut triangles = Vec::new();
@@ -863,6 +880,7 @@ impl Scene {
                 density_tolerance,
                 divergence_tolerance,
                 max_iterations: max_iterations as usize,
+                relaxation,
                 max_dt,
             },
             end_time,

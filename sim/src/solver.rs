@@ -9,7 +9,7 @@
 //!   mls-barycentric: ρ₀ Σ_T Σₖ (p_k/ρ₀²) Gₖ(T), p_k = MLS pressure at vertex k  (eq. 52)
 //!   mirror:          p_b = pᵢ
 //! αᵢ      = 1 / (|sᵢ|² + m² Σⱼ |∇Wᵢⱼ|²),  sᵢ = Σⱼ m ∇Wᵢⱼ + ρ₀ Σ_T G0(T)
-//! density solver:     κᵢ ← max(0, κᵢ + (ρᵢ* − ρ₀) αᵢ / Δt²),  ρᵢ* − ρ₀ = min(ρᵢ − ρ₀, 0.002 ρ₀) + Δt Dρᵢ/Dt
+//! density solver:     κᵢ ← max(0, κᵢ + (ρᵢ* − ρ₀) αᵢ / Δt²),  ρᵢ* − ρ₀ = min(ρᵢ − ρ₀, 0.005 ρ₀) + Δt Dρᵢ/Dt
 //! divergence solver:  κᵢ ← max(0, κᵢ + (Dρᵢ/Dt) αᵢ / Δt)
 //! viscosity           aᵢ = 2(d+2) ν Σⱼ (m/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01h²) ∇Wᵢⱼ   (eq. 57)
 //! wall friction       aᵢ = −2(d+2) ν_w |nᵢ| / √(dᵢ² + 0.01h²) · (vᵢ − (vᵢ·n̂ᵢ)n̂ᵢ),  nᵢ = Σ_T G0  (eq. 54)
@@ -44,7 +44,18 @@ const MIN_DENSITY_ITERATIONS: usize = 1;
 /// The largest existing compression `(ρ − ρ₀)/ρ₀` one step corrects. A larger one (from the
 /// initial lattice next to a wall, or after an iteration cap) is removed over several steps
 /// instead of with one huge velocity.
-const STATIC_CORRECTION_CAP: f64 = 2e-3;
+const STATIC_CORRECTION_CAP: f64 = 5e-3;
+
+/// The mean residual of the complementarity problem `κ ≥ 0, source ≤ 0, κ·source = 0`:
+/// `|source|` where the pressure is positive, `max(source, 0)` where it is zero.
+fn residual(src: &[f64], kappa: &[f64]) -> f64 {
+    let sum: f64 = src
+        .par_iter()
+        .zip(kappa.par_iter())
+        .map(|(s, k)| if *k > 0.0 { s.abs() } else { s.max(0.0) })
+        .sum();
+    sum / src.len().max(1) as f64
+}
 
 /// The existing density error the density solver corrects in this step.
 #[inline]
@@ -57,7 +68,8 @@ fn static_error(rho: f64, rho0: f64) -> f64 {
 struct NbBlock {
     off: Vec<u32>,
     j: Vec<u32>,
-    grad: Vec<V2>,
+    /// `m_j ∇Wᵢⱼ`.
+    mg: Vec<V2>,
 }
 
 impl NbBlock {
@@ -130,8 +142,10 @@ pub struct Sim<K: Kernel> {
     pub dx: f64,
     /// Rest density.
     pub rho0: f64,
-    /// Particle mass.
-    pub mass: f64,
+    /// Particle masses (equal, from the lattice, except next to walls: see [`Sim::new`]).
+    pub mass: Vec<f64>,
+    /// The lattice mass `ρ₀ / Σ W` of the square lattice of spacing `Δx`.
+    pub nominal_mass: f64,
     gravity: V2,
     nu: f64,
     nu_wall: f64,
@@ -209,7 +223,7 @@ impl<K: Kernel> Sim<K> {
                 lattice += kernel_w::<K>(r, inv_h);
             }
         }
-        let mass = rho0 / lattice;
+        let nominal_mass = rho0 / lattice;
         let n = scene.particles.len();
         let (lo, hi) = (scene.domain_min, scene.domain_max);
         let cells = Cells::new(lo, hi, h);
@@ -226,7 +240,8 @@ impl<K: Kernel> Sim<K> {
             h,
             dx,
             rho0,
-            mass,
+            mass: vec![nominal_mass; n],
+            nominal_mass,
             gravity: scene.gravity,
             nu: scene.viscosity,
             nu_wall: scene.wall_friction,
@@ -264,7 +279,34 @@ impl<K: Kernel> Sim<K> {
             _kernel: PhantomData,
         };
         sim.rebuild();
+        sim.calibrate_masses();
         sim
+    }
+
+    /// Makes the initial state exactly incompressible where the support is full: a lattice next
+    /// to a wall has a slightly different kernel sum than the exact wall integral expects (the
+    /// first row is about 3.5 % too dense with wendland4, h = 2.5 Δx), so the masses of the
+    /// particles whose support is covered by fluid and walls are adjusted (fixed point
+    /// `mᵢ ← mᵢ ρ₀/ρᵢ`) until `ρᵢ = ρ₀`. Particles near a free surface keep the lattice mass.
+    fn calibrate_masses(&mut self) {
+        let rho0 = self.rho0;
+        let full: Vec<bool> = self.rho.iter().map(|r| *r >= rho0 * (1.0 - 1e-6)).collect();
+        let nominal = self.nominal_mass;
+        for _ in 0..60 {
+            let mut change: f64 = 0.0;
+            for ((m, r), f) in self.mass.iter_mut().zip(&self.rho).zip(&full) {
+                if *f {
+                    let new = (*m * rho0 / r).clamp(0.8 * nominal, 1.2 * nominal);
+                    change = change.max((new - *m).abs() / nominal);
+                    *m = new;
+                }
+            }
+            self.fluid_neighbours();
+            if change < 1e-9 {
+                break;
+            }
+        }
+        self.mls_weights();
     }
 
     /// Number of particles.
@@ -306,6 +348,7 @@ impl<K: Kernel> Sim<K> {
         permute(&mut self.id, &order);
         permute(&mut self.kappa, &order);
         permute(&mut self.kappa_v, &order);
+        permute(&mut self.mass, &order);
     }
 
     /// Boundary integrals of every particle against the triangles within `h`: only the terms the
@@ -389,10 +432,11 @@ impl<K: Kernel> Sim<K> {
         let h = self.h;
         let inv_h = 1.0 / h;
         let h2 = h * h;
-        let m = self.mass;
+        let mass = &self.mass;
         let rho0 = self.rho0;
         let beta_mirror = self.model == BoundaryModel::Mirror;
         let w0 = K::w(0.0) * inv_h * inv_h;
+        let scale = self.nominal_mass * self.nominal_mass * inv_h.powi(6);
         let x = &self.x;
         let grid = &self.grid;
         let gb_all = &self.gb;
@@ -406,13 +450,14 @@ impl<K: Kernel> Sim<K> {
             .for_each(|(b, (((nb, rho), alpha), count))| {
                 nb.off.clear();
                 nb.j.clear();
-                nb.grad.clear();
+                nb.mg.clear();
                 let start = b * BLOCK;
                 for l in 0..rho.len() {
                     let i = start + l;
                     nb.off.push(nb.j.len() as u32);
                     let xi = x[i];
-                    let mut wsum = w0;
+                    let mi = mass[i];
+                    let mut wsum = mi * w0;
                     let mut gsum = V2::zeros();
                     let mut g2 = 0.0;
                     for range in grid.rows(xi) {
@@ -424,29 +469,31 @@ impl<K: Kernel> Sim<K> {
                             }
                             let r = r2.sqrt();
                             let q = r * inv_h;
-                            wsum += K::w(q) * inv_h * inv_h;
+                            let mj = mass[j];
+                            wsum += mj * K::w(q) * inv_h * inv_h;
                             let grad = if r > 0.0 {
                                 d * (K::dw(q) * inv_h * inv_h * inv_h / r)
                             } else {
                                 V2::zeros()
                             };
-                            gsum += grad;
-                            g2 += grad.norm_squared();
+                            let mg = grad * mj;
+                            gsum += mg;
+                            g2 += mj * grad.norm_squared();
                             nb.j.push(j as u32);
-                            nb.grad.push(grad);
+                            nb.mg.push(mg);
                         }
                     }
                     count[l] = nb.j.len() as u32 - nb.off[l];
-                    let rho_i = m * wsum + rho0 * m0b_all[i];
+                    let rho_i = wsum + rho0 * m0b_all[i];
                     rho[l] = rho_i;
                     let gb = gb_all[i];
-                    let s = gsum * m + gb;
-                    let mut denom = s.norm_squared() + m * m * g2;
+                    let s = gsum + gb;
+                    let mut denom = s.norm_squared() + mi * g2;
                     if beta_mirror {
                         // The mirrored boundary pressure doubles the wall's response to κᵢ.
                         denom += (rho_i * rho_i / (rho0 * rho0)) * s.dot(&gb).max(0.0);
                     }
-                    alpha[l] = if denom > 1e-12 * (m * m * inv_h.powi(6)) {
+                    alpha[l] = if denom > 1e-12 * scale {
                         1.0 / denom
                     } else {
                         0.0
@@ -466,7 +513,7 @@ impl<K: Kernel> Sim<K> {
                 let d = self.x[j] - xb;
                 let r2 = d.norm_squared();
                 if r2 < h2 {
-                    let w = kernel_w::<K>(r2.sqrt(), inv_h) * self.mass / self.rho[j];
+                    let w = kernel_w::<K>(r2.sqrt(), inv_h) * self.mass[j] / self.rho[j];
                     samples.push((j as u32, d, w));
                 }
             }
@@ -540,7 +587,6 @@ impl<K: Kernel> Sim<K> {
     /// Non-pressure accelerations: gravity, viscosity (eq. 57) and wall friction.
     fn non_pressure(&mut self, dt: f64) {
         let h2 = self.h * self.h;
-        let m = self.mass;
         let nu = self.nu;
         let nu_w = self.nu_wall;
         let g = self.gravity;
@@ -561,10 +607,10 @@ impl<K: Kernel> Sim<K> {
                             let j = blk.j[k] as usize;
                             let xij = x[i] - x[j];
                             let vij = v[i] - v[j];
-                            s += blk.grad[k]
+                            s += blk.mg[k]
                                 * (vij.dot(&xij) / (rho[j] * (xij.norm_squared() + 0.01 * h2)));
                         }
-                        ai += s * (LAPLACE * nu * m);
+                        ai += s * (LAPLACE * nu);
                     }
                     if nu_w > 0.0 && wd[i].is_finite() {
                         let n = gb[i] / rho0;
@@ -591,7 +637,6 @@ impl<K: Kernel> Sim<K> {
         } else {
             &self.kappa_v
         };
-        let m = self.mass;
         let rho0 = self.rho0;
         let model = self.model;
         // Pressures for the MLS fits.
@@ -628,7 +673,7 @@ impl<K: Kernel> Sim<K> {
                     let mut a = V2::zeros();
                     for k in blk.range(l) {
                         let j = blk.j[k] as usize;
-                        a -= blk.grad[k] * ((ki + kappa[j]) * m);
+                        a -= blk.mg[k] * (ki + kappa[j]);
                     }
                     match model {
                         BoundaryModel::Mirror => {
@@ -668,7 +713,6 @@ impl<K: Kernel> Sim<K> {
 
     /// `Dρ/Dt` of every particle for the current velocities, into `self.src`.
     fn density_rate(&mut self) {
-        let m = self.mass;
         let (v, gb, nb) = (&self.v, &self.gb, &self.nb);
         self.src
             .par_chunks_mut(BLOCK)
@@ -680,83 +724,67 @@ impl<K: Kernel> Sim<K> {
                     let vi = v[i];
                     let mut d = 0.0;
                     for k in blk.range(l) {
-                        d += (vi - v[blk.j[k] as usize]).dot(&blk.grad[k]);
+                        d += (vi - v[blk.j[k] as usize]).dot(&blk.mg[k]);
                     }
-                    *s = d * m + gb[i].dot(&vi);
+                    *s = d + gb[i].dot(&vi);
                 }
             });
     }
 
-    /// Density solver: pressures that bring the predicted density to `ρ₀`.
+    /// Density solver: pressures that bring the predicted density to `ρ₀` (warm-started with the
+    /// previous step's pressures).
     fn solve_density(&mut self, dt: f64) -> (usize, bool) {
         self.v_adv.copy_from_slice(&self.v);
         let rho0 = self.rho0;
-        let n = self.len() as f64;
         let tol = self.params.density_tolerance;
         let cap = self.params.max_iterations;
+        let omega = self.params.relaxation;
         let mut it = 0;
         loop {
             self.apply_pressure(true, dt);
             self.density_rate();
-            let err: f64 = self
-                .src
-                .par_iter()
+            // The source `ρ* − ρ₀` of each particle into `src`.
+            self.src
+                .par_iter_mut()
                 .zip(self.rho.par_iter())
-                .map(|(s, r)| (static_error(*r, rho0) + dt * s).max(0.0))
-                .sum::<f64>()
-                / (n * rho0);
-            if std::env::var_os("SIM_DEBUG").is_some() {
-                let kmax = self.kappa.iter().cloned().fold(0.0, f64::max);
-                let vmax = self.v.iter().map(|v| v.norm()).fold(0.0, f64::max);
-                eprintln!("density it {it} err {err:.3e} kmax {kmax:.3e} vmax {vmax:.3e}");
-            }
+                .for_each(|(s, r)| *s = static_error(*r, rho0) + dt * *s);
+            let err = residual(&self.src, &self.kappa) / rho0;
             if (it >= MIN_DENSITY_ITERATIONS && err <= tol) || it >= cap {
                 return (it, it >= cap && err > tol);
             }
-            let omega: f64 = std::env::var("SIM_OMEGA")
-                .ok()
-                .and_then(|s| s.parse().ok())
-                .unwrap_or(1.0);
-            let inv_dt2 = omega / (dt * dt);
+            let scale = omega / (dt * dt);
             self.kappa
                 .par_iter_mut()
-                .zip(
-                    self.src
-                        .par_iter()
-                        .zip(self.rho.par_iter().zip(self.alpha.par_iter())),
-                )
-                .for_each(|(k, (s, (r, a)))| {
-                    *k = (*k + (static_error(*r, rho0) + dt * s) * a * inv_dt2).max(0.0);
-                });
+                .zip(self.src.par_iter().zip(self.alpha.par_iter()))
+                .for_each(|(k, (s, a))| *k = (*k + s * a * scale).max(0.0));
             it += 1;
         }
     }
 
-    /// Divergence solver: pressures that make `Dρ/Dt` vanish where the fluid is compressed.
+    /// Divergence solver: pressures that make `Dρ/Dt` vanish where the fluid is compressed
+    /// (started from zero every step).
     fn solve_divergence(&mut self, dt: f64) -> (usize, bool) {
         self.v_adv.copy_from_slice(&self.v);
+        self.kappa_v.par_iter_mut().for_each(|k| *k = 0.0);
         let rho0 = self.rho0;
-        let n = self.len() as f64;
         let tol = self.params.divergence_tolerance;
         let cap = self.params.max_iterations;
+        let omega = self.params.relaxation;
         let mut it = 0;
         loop {
-            self.apply_pressure(false, dt);
-            self.density_rate();
-            let err: f64 = self.src.par_iter().map(|s| s.max(0.0)).sum::<f64>() * dt / (n * rho0);
-            if std::env::var_os("SIM_DEBUG").is_some() {
-                eprintln!("divergence it {it} err {err:.3e}");
+            if it > 0 {
+                self.apply_pressure(false, dt);
             }
+            self.density_rate();
+            let err = residual(&self.src, &self.kappa_v) * dt / rho0;
             if err <= tol || it >= cap {
                 return (it, it >= cap && err > tol);
             }
-            let inv_dt = 1.0 / dt;
+            let scale = omega / dt;
             self.kappa_v
                 .par_iter_mut()
                 .zip(self.src.par_iter().zip(self.alpha.par_iter()))
-                .for_each(|(k, (s, a))| {
-                    *k = (*k + s * a * inv_dt).max(0.0);
-                });
+                .for_each(|(k, (s, a))| *k = (*k + s * a * scale).max(0.0));
             it += 1;
         }
     }
@@ -877,16 +905,21 @@ impl<K: Kernel> Sim<K> {
 
     /// Kinetic energy `Σ ½ m |v|²`.
     pub fn kinetic_energy(&self) -> f64 {
-        0.5 * self.mass * self.v.par_iter().map(|v| v.norm_squared()).sum::<f64>()
+        0.5 * self
+            .v
+            .par_iter()
+            .zip(self.mass.par_iter())
+            .map(|(v, m)| m * v.norm_squared())
+            .sum::<f64>()
     }
 
     /// Potential energy `−Σ m g·x`.
     pub fn potential_energy(&self) -> f64 {
-        -self.mass
-            * self
-                .x
-                .par_iter()
-                .map(|x| self.gravity.dot(&x.coords))
-                .sum::<f64>()
+        -self
+            .x
+            .par_iter()
+            .zip(self.mass.par_iter())
+            .map(|(x, m)| m * self.gravity.dot(&x.coords))
+            .sum::<f64>()
     }
 }

@@ -142,17 +142,19 @@ impl Reference {
 /// Parameters of the adaptive quadrature.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
-    /// Relative acceptance tolerance of an angular panel (against the panel's
-    /// `∫|W| + h∫|∇W|`). Values below `4·f64::EPSILON` are raised to it (rounding noise).
+    /// Relative tolerance: refinement stops when the summed error estimates of `V` (and `M0`)
+    /// are below `tol·∫_T|W|` and those of `h·G` (and `h·G0`) below `tol·h∫_T|∇W|`.
     pub tol: Real,
     /// Gauss–Legendre order in `θ` per panel.
     pub theta_order: usize,
-    /// Gauss–Legendre order in `r` per radial piece.
-    pub r_order: usize,
-    /// Maximum bisection depth of a panel.
+    /// Gauss–Legendre order in `r` per radial piece; `None` picks the smallest order that is
+    /// exact for the kernel's polynomial degree.
+    pub r_order: Option<usize>,
+    /// Maximum bisection depth of an angular panel.
     pub max_depth: u32,
-    /// Budget of rays for one triangle; refinement stops (with `converged = false`) beyond it.
-    pub max_evaluations: usize,
+    /// Budget of rays (angular nodes) for one triangle; refinement stops, with
+    /// `converged = false`, beyond it.
+    pub max_rays: usize,
     /// Source of the kernel's point values.
     pub kernel_values: KernelValues,
 }
@@ -161,17 +163,17 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             tol: 1e-15,
-            theta_order: 20,
-            r_order: 16,
-            max_depth: 52,
-            max_evaluations: 2_000_000,
+            theta_order: 16,
+            r_order: None,
+            max_depth: 60,
+            max_rays: 1_000_000,
             kernel_values: KernelValues::Declared,
         }
     }
 }
 
-/// Adaptive reference quadrature with tolerance `tol` (see [`Options`]; the other options
-/// default). Invalid input gives the same errors as [`crate::integrate`].
+/// Adaptive reference quadrature with relative tolerance `tol` (see [`Options`]; the other
+/// options default). Invalid input gives the same errors as [`crate::integrate`].
 pub fn integrate<K: Kernel>(
     tri: &Triangle,
     x: Point,
@@ -189,7 +191,53 @@ pub fn integrate<K: Kernel>(
     )
 }
 
+/// A piece `[f0, f1]` of an angular panel with its two halves already integrated.
+#[derive(Debug, Clone, Copy)]
+struct Segment {
+    panel: usize,
+    f0: Real,
+    f1: Real,
+    depth: u32,
+    left: [Real; N],
+    right: [Real; N],
+    /// `left + right`.
+    value: [Real; N],
+    /// Largest `|value − whole|` over the `V`/`M0` components, resp. the `h·G`/`h·G0` ones.
+    err_v: Real,
+    err_g: Real,
+    priority: Real,
+}
+
+impl PartialEq for Segment {
+    fn eq(&self, other: &Self) -> bool {
+        self.priority.total_cmp(&other.priority).is_eq()
+    }
+}
+impl Eq for Segment {}
+impl PartialOrd for Segment {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Segment {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.priority.total_cmp(&other.priority)
+    }
+}
+
+const V_COMPONENTS: [usize; 4] = [IV, IV + 1, IV + 2, IM0];
+const G_COMPONENTS: [usize; 8] = [IG, IG + 1, IG + 2, IG + 3, IG + 4, IG + 5, IG0, IG0 + 1];
+
+/// Rounding-noise level of one panel's estimates, relative to its own `∫|f|`: a panel whose
+/// halves agree with the whole to this is not refined further (it would not get better).
+const NOISE: Real = 64.0 * Real::EPSILON;
+
 /// Adaptive reference quadrature with explicit [`Options`].
+///
+/// Global adaptive bisection (as QUADPACK's QAG): every angular panel is integrated whole and
+/// in two halves; the segment with the largest error estimate (relative to the triangle's
+/// totals) is split next, until the summed estimates meet [`Options::tol`]. Segments whose
+/// estimate is at rounding-noise level are not split.
 pub fn integrate_with<K: Kernel>(
     tri: &Triangle,
     x: Point,
@@ -197,36 +245,108 @@ pub fn integrate_with<K: Kernel>(
     opts: &Options,
 ) -> Result<Reference, IntegralError> {
     let u = normalize(tri, x, h)?;
-    let Some(setup) = Setup::<K>::new(u, opts.theta_order, opts.r_order, opts.kernel_values) else {
+    let Some(setup) = Setup::<K>::new(u, opts.theta_order, opts.r_order, opts.kernel_values)
+    else {
         return Ok(Reference::zero());
     };
-    let mut st = State {
-        tol: opts.tol.max(4.0 * Real::EPSILON),
-        max_depth: opts.max_depth,
-        max_evaluations: opts.max_evaluations,
-        rays: 0,
-        panels: 0,
-        err: 0.0,
-        converged: true,
+    let panels = setup.panels();
+    let per_segment = 2 * setup.theta.order();
+    let make = |panel: usize, f0: Real, f1: Real, whole: &[Real; N], depth: u32| {
+        let p = &panels[panel];
+        let mid = 0.5 * (f0 + f1);
+        let left = setup.panel(p, f0, mid);
+        let right = setup.panel(p, mid, f1);
+        let mut value = left;
+        add(&mut value, &right);
+        let dev = |k: &usize| (value[*k] - whole[*k]).abs();
+        Segment {
+            panel,
+            f0,
+            f1,
+            depth,
+            left,
+            right,
+            value,
+            err_v: V_COMPONENTS.iter().map(dev).fold(0.0, Real::max),
+            err_g: G_COMPONENTS.iter().map(dev).fold(0.0, Real::max),
+            priority: 0.0,
+        }
     };
+    let mut segments: Vec<Segment> = Vec::with_capacity(panels.len());
+    for (i, p) in panels.iter().enumerate() {
+        let whole = setup.panel(p, 0.0, p.delta);
+        segments.push(make(i, 0.0, p.delta, &whole, 0));
+    }
+    let mut rays = panels.len() * 3 * setup.theta.order();
+    let scale_v: Real = segments.iter().map(|s| s.value[IABSV]).sum();
+    let scale_g: Real = segments.iter().map(|s| s.value[IABSG]).sum();
+    let target_v = opts.tol * scale_v;
+    let target_g = opts.tol * scale_g;
+    let priority = |s: &Segment| {
+        let pv = if scale_v > 0.0 { s.err_v / scale_v } else { 0.0 };
+        let pg = if scale_g > 0.0 { s.err_g / scale_g } else { 0.0 };
+        pv.max(pg)
+    };
+    let mut heap = std::collections::BinaryHeap::with_capacity(segments.len());
+    for mut s in segments {
+        s.priority = priority(&s);
+        heap.push(s);
+    }
+    let mut done: Vec<Segment> = Vec::new();
+    let mut converged = true;
+    let totals = |heap: &std::collections::BinaryHeap<Segment>, done: &[Segment]| {
+        heap.iter()
+            .chain(done)
+            .fold((0.0, 0.0), |(v, g), s| (v + s.err_v, g + s.err_g))
+    };
+    let (mut total_v, mut total_g) = totals(&heap, &done);
+    while total_v > target_v || total_g > target_g {
+        let Some(s) = heap.pop() else { break };
+        let at_noise = s.err_v <= NOISE * s.value[IABSV] && s.err_g <= NOISE * s.value[IABSG];
+        let mid = 0.5 * (s.f0 + s.f1);
+        let splittable = s.f0 < mid && mid < s.f1;
+        if at_noise || !splittable || s.depth >= opts.max_depth || rays >= opts.max_rays {
+            converged &= at_noise;
+            let out_of_budget = rays >= opts.max_rays;
+            done.push(s);
+            if out_of_budget {
+                break;
+            }
+            continue;
+        }
+        let mut a = make(s.panel, s.f0, mid, &s.left, s.depth + 1);
+        let mut b = make(s.panel, mid, s.f1, &s.right, s.depth + 1);
+        a.priority = priority(&a);
+        b.priority = priority(&b);
+        rays += 2 * per_segment;
+        total_v += a.err_v + b.err_v - s.err_v;
+        total_g += a.err_g + b.err_g - s.err_g;
+        heap.push(a);
+        heap.push(b);
+        if total_v <= target_v && total_g <= target_g {
+            // Running sums drift; confirm with exact ones before stopping.
+            (total_v, total_g) = totals(&heap, &done);
+        }
+    }
+    let (total_v, total_g) = totals(&heap, &done);
     let mut acc = [0.0; N];
-    for p in setup.panels() {
-        let whole = setup.panel(&p, 0.0, p.delta);
-        st.rays += setup.theta.order();
-        let part = setup.adapt(&p, 0.0, p.delta, &whole, 0, &mut st);
-        add(&mut acc, &part);
+    let mut count = 0;
+    for s in heap.iter().chain(&done) {
+        add(&mut acc, &s.value);
+        count += 2;
     }
     let mut r = finish(&acc, h);
-    r.error_estimate = st.err;
-    r.panels = st.panels;
-    r.rays = st.rays;
-    r.converged = st.converged;
+    r.error_estimate = total_v.max(total_g);
+    r.panels = count;
+    r.rays = rays;
+    r.converged = converged;
     Ok(r)
 }
 
 /// Fixed-order quadrature, no adaptivity: each angular panel (split as described in the
 /// [module docs](self)) gets one Gauss–Legendre rule of `theta_order` points, each radial piece
-/// one of `r_order` points. For speed-versus-error studies; `error_estimate` is 0.
+/// one of `r_order` points (`None`: exact for the kernel's degree). For speed-versus-error
+/// studies; `error_estimate` is 0.
 ///
 /// Panics if an order is 0 or above [`gauss_legendre::MAX_ORDER`].
 pub fn polar_gauss<K: Kernel>(
@@ -234,7 +354,7 @@ pub fn polar_gauss<K: Kernel>(
     x: Point,
     h: Real,
     theta_order: usize,
-    r_order: usize,
+    r_order: Option<usize>,
 ) -> Result<Reference, IntegralError> {
     let u = normalize(tri, x, h)?;
     let Some(setup) = Setup::<K>::new(u, theta_order, r_order, KernelValues::Declared) else {
@@ -328,16 +448,6 @@ struct Panel {
     delta: Real,
 }
 
-struct State {
-    tol: Real,
-    max_depth: u32,
-    max_evaluations: usize,
-    rays: usize,
-    panels: usize,
-    err: Real,
-    converged: bool,
-}
-
 /// The triangle in normalised coordinates, ready for rays.
 struct Setup<K> {
     /// Vertices as given.
@@ -359,7 +469,7 @@ impl<K: Kernel> Setup<K> {
     fn new(
         u: [Point; 3],
         theta_order: usize,
-        r_order: usize,
+        r_order: Option<usize>,
         values: KernelValues,
     ) -> Option<Self> {
         let u = u.map(|p| p.coords);
@@ -383,7 +493,8 @@ impl<K: Kernel> Setup<K> {
             area2,
             edges,
             theta: gauss_legendre::rule(theta_order),
-            r: gauss_legendre::rule(r_order),
+            // The integrands in r are w·λᵢ·r and w'·λᵢ·r: degree ≤ deg k + 2.
+            r: gauss_legendre::rule(r_order.unwrap_or((Shape::of::<K>().degree() + 4) / 2)),
             shape: match values {
                 KernelValues::Declared => Some(Shape::of::<K>()),
                 KernelValues::Generated => None,
@@ -463,44 +574,11 @@ impl<K: Kernel> Setup<K> {
         acc
     }
 
-    fn adapt(
-        &self,
-        p: &Panel,
-        f0: Real,
-        f1: Real,
-        whole: &[Real; N],
-        depth: u32,
-        st: &mut State,
-    ) -> [Real; N] {
-        let mid = 0.5 * (f0 + f1);
-        let left = self.panel(p, f0, mid);
-        let right = self.panel(p, mid, f1);
-        st.rays += 2 * self.theta.order();
-        let mut sum = left;
-        add(&mut sum, &right);
-        let err = (0..IABSV)
-            .map(|k| (sum[k] - whole[k]).abs())
-            .fold(0.0, Real::max);
-        let scale = sum[IABSV] + sum[IABSG];
-        let ok = err <= st.tol * scale;
-        let cannot =
-            depth >= st.max_depth || st.rays >= st.max_evaluations || !(f0 < mid && mid < f1);
-        if ok || cannot {
-            st.converged &= ok;
-            st.err += err;
-            st.panels += 2;
-            return sum;
-        }
-        let mut out = self.adapt(p, f0, mid, &left, depth + 1, st);
-        add(&mut out, &self.adapt(p, mid, f1, &right, depth + 1, st));
-        out
-    }
-
     /// Adds `weight · ∫ f(r e) r dr` over the chord of direction `e` (clipped to the support).
     fn ray(&self, e: Vector, weight: Real, acc: &mut [Real; N]) {
         let (mut lo, mut hi) = (0.0, 1.0);
         for &(n, c) in &self.edges {
-            let den = n.dot(&e);
+            let den = n.x * e.x + n.y * e.y;
             if den > 0.0 {
                 hi = Real::min(hi, c / den);
             } else if den < 0.0 {
@@ -518,7 +596,7 @@ impl<K: Kernel> Setup<K> {
                 continue;
             }
             let end = b.min(hi);
-            self.radial(e, a, end, weight, acc);
+            self.radial([e.x, e.y], a, end, weight, acc);
             a = end;
             if a >= hi {
                 break;
@@ -526,14 +604,16 @@ impl<K: Kernel> Setup<K> {
         }
     }
 
-    /// Gauss–Legendre in `r` over `[a, b]`, inside one kernel piece.
-    fn radial(&self, e: Vector, a: Real, b: Real, weight: Real, acc: &mut [Real; N]) {
+    /// Gauss–Legendre in `r` over `[a, b]`, inside one kernel piece. (Plain `f64` arithmetic:
+    /// this is the innermost loop.)
+    fn radial(&self, e: [Real; 2], a: Real, b: Real, weight: Real, acc: &mut [Real; N]) {
         let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-        let u = self.u;
+        let u = self.u.map(|v| [v.x, v.y]);
+        let inv_area2 = 1.0 / self.area2;
         for (t, w) in self.r.nodes.iter().zip(&self.r.weights) {
             let r = mid + half * t;
             let wt = weight * half * w * r;
-            let p = e * r;
+            let p = [e[0] * r, e[1] * r];
             let (w0, w1) = match self.shape {
                 Some(s) => (s.w(r), s.dw(r)),
                 None => (K::w(r), K::dw(r)),
@@ -541,9 +621,11 @@ impl<K: Kernel> Setup<K> {
             let f = wt * w0;
             // −w'(r)·(u/|u|): the gradient with respect to the particle (x − x' = −h u).
             let gm = -wt * w1;
-            let (gx, gy) = (gm * e.x, gm * e.y);
+            let (gx, gy) = (gm * e[0], gm * e[1]);
             for i in 0..3 {
-                let lam = cross(u[(i + 1) % 3] - p, u[(i + 2) % 3] - p) / self.area2;
+                let (b, c) = (u[(i + 1) % 3], u[(i + 2) % 3]);
+                let lam =
+                    ((b[0] - p[0]) * (c[1] - p[1]) - (b[1] - p[1]) * (c[0] - p[0])) * inv_area2;
                 acc[IV + i] += lam * f;
                 acc[IG + 2 * i] += lam * gx;
                 acc[IG + 2 * i + 1] += lam * gy;
@@ -620,7 +702,7 @@ mod tests {
         let t = tri([[0.1, -0.3], [0.9, 0.2], [-0.2, 0.7]]);
         let x = Point::new(0.2, 0.1);
         let a = integrate::<Quintic>(&t, x, 0.8, 1e-15).unwrap();
-        let f = polar_gauss::<Quintic>(&t, x, 0.8, 40, 16).unwrap();
+        let f = polar_gauss::<Quintic>(&t, x, 0.8, 40, None).unwrap();
         for i in 0..3 {
             assert!((a.v[i] - f.v[i]).abs() < 1e-14);
             assert!(((a.g[i] - f.g[i]) * 0.8).norm() < 1e-14);

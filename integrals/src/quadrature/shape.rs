@@ -126,6 +126,15 @@ impl Shape {
             .or_insert_with(|| Box::leak(Box::new(Shape::build::<K>())))
     }
 
+    /// The highest polynomial degree of `k` over the pieces.
+    pub fn degree(&self) -> usize {
+        self.pieces
+            .iter()
+            .map(|p| p.w.len().saturating_sub(1))
+            .max()
+            .unwrap_or(0)
+    }
+
     fn piece(&self, q: Real) -> Option<&Piece> {
         self.pieces.iter().find(|p| q < p.to)
     }
