@@ -205,9 +205,8 @@ fn eval_inner(bytes: &[u8], default: BuiltIn, id_out: &mut Value) -> Result<Stri
         None => return Err("missing field \"id\"".to_string()),
         Some(v) => {
             *id_out = v.clone();
-            v.as_str().ok_or_else(|| {
-                format!("field \"id\" must be a string, got {}", show(v))
-            })?
+            v.as_str()
+                .ok_or_else(|| format!("field \"id\" must be a string, got {}", show(v)))?
         }
     };
     let kernel = match obj.get("kernel") {
@@ -233,9 +232,8 @@ fn eval_inner(bytes: &[u8], default: BuiltIn, id_out: &mut Value) -> Result<Stri
         )
     })?;
     let hv = field(&obj, "h")?;
-    let h = number(hv).ok_or_else(|| {
-        format!("field \"h\" must be a finite number, got {}", show(hv))
-    })?;
+    let h = number(hv)
+        .ok_or_else(|| format!("field \"h\" must be a finite number, got {}", show(hv)))?;
     if h <= 0.0 {
         return Err(format!("field \"h\" must be positive, got {h}"));
     }
@@ -256,7 +254,8 @@ fn eval_inner(bytes: &[u8], default: BuiltIn, id_out: &mut Value) -> Result<Stri
 
     let tri = Triangle::from(tri);
     let x = Point::new(x[0], x[1]);
-    let r = with_builtin!(kernel, K => crate::integrate::<K>(&tri, x, h)).map_err(|e| e.to_string())?;
+    let r =
+        with_builtin!(kernel, K => crate::integrate::<K>(&tri, x, h)).map_err(|e| e.to_string())?;
     let (v, g, m0, g0) = (
         r.value_weights(),
         r.gradient_weights(),
@@ -270,7 +269,12 @@ fn eval_inner(bytes: &[u8], default: BuiltIn, id_out: &mut Value) -> Result<Stri
         m0,
         g0: [g0.x, g0.y],
     };
-    let finite = out.v.iter().chain(out.g.iter().flatten()).chain(&out.g0).all(|x| x.is_finite())
+    let finite = out
+        .v
+        .iter()
+        .chain(out.g.iter().flatten())
+        .chain(&out.g0)
+        .all(|x| x.is_finite())
         && out.m0.is_finite();
     if !finite {
         return Err("internal error: the result is not finite (please report this input)".into());
@@ -286,7 +290,10 @@ mod tests {
         let mut out = Vec::new();
         let s = run(input.as_bytes(), &mut out, BuiltIn::Wendland4).unwrap();
         let text = String::from_utf8(out).unwrap();
-        let lines = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+        let lines = text
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
         (lines, s)
     }
 
@@ -295,15 +302,24 @@ mod tests {
     #[test]
     fn good_line_matches_integrate() {
         let (out, s) = run_str(GOOD);
-        assert_eq!(s, Summary { lines: 1, failures: 0 });
+        assert_eq!(
+            s,
+            Summary {
+                lines: 1,
+                failures: 0
+            }
+        );
         let tri = Triangle::from([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
-        let r = crate::integrate::<crate::kernels::Wendland4>(&tri, Point::new(0.2, 0.3), 0.5)
-            .unwrap();
+        let r =
+            crate::integrate::<crate::kernels::Wendland4>(&tri, Point::new(0.2, 0.3), 0.5).unwrap();
         assert_eq!(out[0]["id"], "a");
         assert_eq!(out[0]["M0"].as_f64().unwrap(), r.value());
         for i in 0..3 {
             assert_eq!(out[0]["V"][i].as_f64().unwrap(), r.value_weights()[i]);
-            assert_eq!(out[0]["G"][i][1].as_f64().unwrap(), r.gradient_weights()[i].y);
+            assert_eq!(
+                out[0]["G"][i][1].as_f64().unwrap(),
+                r.gradient_weights()[i].y
+            );
         }
         assert_eq!(out[0]["G0"][0].as_f64().unwrap(), r.gradient().x);
     }
@@ -319,17 +335,35 @@ mod tests {
             r#"{"id": "e", "x": [0, 1e999], "h": 1, "tri": [[0, 0], [1, 0], [0, 1]]}"#,
         );
         let (out, s) = run_str(&input);
-        assert_eq!(s, Summary { lines: 9, failures: 7 });
+        assert_eq!(
+            s,
+            Summary {
+                lines: 9,
+                failures: 7
+            }
+        );
         let err = |i: usize| out[i]["error"].as_str().unwrap().to_string();
         assert!(out[0].get("error").is_none());
         assert!(err(1).starts_with("line 2: empty line"), "{}", err(1));
         assert!(err(2).starts_with("line 3: not valid JSON"), "{}", err(2));
         assert_eq!(out[2]["id"], Value::Null);
-        assert!(err(3).starts_with("line 4: field \"h\" must be positive"), "{}", err(3));
+        assert!(
+            err(3).starts_with("line 4: field \"h\" must be positive"),
+            "{}",
+            err(3)
+        );
         assert_eq!(out[3]["id"], "b");
         assert!(err(4).starts_with("line 5: field \"tri\""), "{}", err(4));
-        assert!(err(5).starts_with("line 6: unknown kernel \"gauss\""), "{}", err(5));
-        assert!(err(6).starts_with("line 7: missing field \"id\""), "{}", err(6));
+        assert!(
+            err(5).starts_with("line 6: unknown kernel \"gauss\""),
+            "{}",
+            err(5)
+        );
+        assert!(
+            err(6).starts_with("line 7: missing field \"id\""),
+            "{}",
+            err(6)
+        );
         assert!(err(7).starts_with("line 8: not valid JSON"), "{}", err(7));
         assert!(out[8].get("error").is_none());
     }

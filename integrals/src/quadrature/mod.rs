@@ -245,8 +245,7 @@ pub fn integrate_with<K: Kernel>(
     opts: &Options,
 ) -> Result<Reference, IntegralError> {
     let u = normalize(tri, x, h)?;
-    let Some(setup) = Setup::<K>::new(u, opts.theta_order, opts.r_order, opts.kernel_values)
-    else {
+    let Some(setup) = Setup::<K>::new(u, opts.theta_order, opts.r_order, opts.kernel_values) else {
         return Ok(Reference::zero());
     };
     let panels = setup.panels();
@@ -283,8 +282,16 @@ pub fn integrate_with<K: Kernel>(
     let target_v = opts.tol * scale_v;
     let target_g = opts.tol * scale_g;
     let priority = |s: &Segment| {
-        let pv = if scale_v > 0.0 { s.err_v / scale_v } else { 0.0 };
-        let pg = if scale_g > 0.0 { s.err_g / scale_g } else { 0.0 };
+        let pv = if scale_v > 0.0 {
+            s.err_v / scale_v
+        } else {
+            0.0
+        };
+        let pg = if scale_g > 0.0 {
+            s.err_g / scale_g
+        } else {
+            0.0
+        };
         pv.max(pg)
     };
     let mut heap = std::collections::BinaryHeap::with_capacity(segments.len());
