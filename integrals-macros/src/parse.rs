@@ -36,16 +36,23 @@ struct Decl {
 }
 
 struct PieceTokens {
-    from: (integrals_codegen::rational::Q, Span),
-    to: (integrals_codegen::rational::Q, Span),
+    from: (integrals_codegen::rational::Q, TokenStream),
+    to: (integrals_codegen::rational::Q, TokenStream),
     body: LitStr,
 }
 
-/// `n` or `n/m`, non-negative.
-fn rational(input: ParseStream) -> syn::Result<(integrals_codegen::rational::Q, Span)> {
+/// `n` or `n/m`, non-negative; with its tokens, so that errors underline all of it.
+fn rational(input: ParseStream) -> syn::Result<(integrals_codegen::rational::Q, TokenStream)> {
+    if input.peek(syn::LitFloat) {
+        let f: syn::LitFloat = input.parse()?;
+        return Err(syn::Error::new(
+            f.span(),
+            "breakpoints are exact rationals: write a fraction such as 1/2, not a decimal",
+        ));
+    }
     let num: LitInt = input.parse()?;
     let n: i64 = num.base10_parse()?;
-    let mut span = num.span();
+    let mut tokens = num.to_token_stream();
     let mut value = integrals_codegen::rational::qi(n);
     if input.peek(Token![/]) {
         let slash: Token![/] = input.parse()?;
@@ -58,12 +65,10 @@ fn rational(input: ParseStream) -> syn::Result<(integrals_codegen::rational::Q, 
             ));
         }
         value = integrals_codegen::rational::q(n, d);
-        span = span
-            .join(slash.span)
-            .and_then(|s| s.join(den.span()))
-            .unwrap_or(span);
+        slash.to_tokens(&mut tokens);
+        den.to_tokens(&mut tokens);
     }
-    Ok((value, span))
+    Ok((value, tokens))
 }
 
 impl Parse for PieceTokens {
@@ -110,10 +115,10 @@ impl Parse for Decl {
         input.parse::<Token![=]>()?;
         let pieces = if input.peek(LitStr) {
             let body: LitStr = input.parse()?;
-            let span = body.span();
+            let tokens = body.to_token_stream();
             vec![PieceTokens {
-                from: (integrals_codegen::rational::qi(0), span),
-                to: (integrals_codegen::rational::qi(1), span),
+                from: (integrals_codegen::rational::qi(0), tokens.clone()),
+                to: (integrals_codegen::rational::qi(1), tokens),
                 body,
             }]
         } else if input.peek(syn::token::Brace) {
@@ -171,15 +176,15 @@ fn doc_text(attr: &Attribute) -> Option<String> {
 }
 
 fn to_syn_error(decl: &Decl, e: &CodegenError) -> syn::Error {
-    let span = match &e.location {
-        Loc::Whole => decl.whole,
+    let tokens = match &e.location {
+        Loc::Whole => decl.ident.to_token_stream(),
         Loc::Piece { index, part, .. } => match decl.pieces.get(*index) {
             Some(p) => match part {
-                PiecePart::From => p.from.1,
-                PiecePart::To => p.to.1,
-                PiecePart::Body => p.body.span(),
+                PiecePart::From => p.from.1.clone(),
+                PiecePart::To => p.to.1.clone(),
+                PiecePart::Body => p.body.to_token_stream(),
             },
-            None => decl.whole,
+            None => decl.ident.to_token_stream(),
         },
     };
     let message = match &e.location {
@@ -202,7 +207,7 @@ fn to_syn_error(decl: &Decl, e: &CodegenError) -> syn::Error {
         }
         _ => e.message.clone(),
     };
-    syn::Error::new(span, message)
+    syn::Error::new_spanned(tokens, message)
 }
 
 fn expand_one(decl: &Decl) -> syn::Result<TokenStream> {

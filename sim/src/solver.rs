@@ -10,7 +10,7 @@
 //!   mirror:          p_b = pᵢ
 //! αᵢ      = 1 / (|sᵢ|² + m² Σⱼ |∇Wᵢⱼ|²),  sᵢ = Σⱼ m ∇Wᵢⱼ + ρ₀ Σ_T G0(T)
 //! density solver:     κᵢ ← max(0, κᵢ + (ρᵢ* − ρ₀) αᵢ / Δt²),  ρᵢ* − ρ₀ = min(ρᵢ − ρ₀, 0.005 ρ₀) + Δt Dρᵢ/Dt
-//! divergence solver:  κᵢ ← max(0, κᵢ + (Dρᵢ/Dt) αᵢ / Δt)
+//! divergence solver:  κᵢ ← max(0, κᵢ + (Dρᵢ/Dt − max(ρ₀ − ρᵢ, 0)/Δt) αᵢ / Δt)
 //! viscosity           aᵢ = 2(d+2) ν Σⱼ (m/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01h²) ∇Wᵢⱼ   (eq. 57)
 //! wall friction       aᵢ = −2(d+2) ν_w |nᵢ| / √(dᵢ² + 0.01h²) · (vᵢ − (vᵢ·n̂ᵢ)n̂ᵢ),  nᵢ = Σ_T G0  (eq. 54)
 //! ```
@@ -776,6 +776,13 @@ impl<K: Kernel> Sim<K> {
                 self.apply_pressure(false, dt);
             }
             self.density_rate();
+            // Under-dense particles (free surface, splashes) may compress up to rest density
+            // within the step: `source = Dρ/Dt − max(ρ₀ − ρ, 0)/Δt`.
+            let inv_dt = 1.0 / dt;
+            self.src
+                .par_iter_mut()
+                .zip(self.rho.par_iter())
+                .for_each(|(s, r)| *s -= (rho0 - r).max(0.0) * inv_dt);
             let err = residual(&self.src, &self.kappa_v) * dt / rho0;
             if err <= tol || it >= cap {
                 return (it, it >= cap && err > tol);

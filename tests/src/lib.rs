@@ -110,9 +110,9 @@ pub fn errors(c: &Case, r: &TriangleIntegrals) -> Errors {
     let mut dv: Vec<f64> = (0..3).map(|i| (v[i] - c.v[i]).abs()).collect();
     dv.push((r.value() - c.m0).abs());
     let mut dg: Vec<f64> = Vec::new();
-    for i in 0..3 {
+    for (gi, ri) in g.iter().zip(&c.g) {
         for k in 0..2 {
-            dg.push(c.h * (g[i][k] - c.g[i][k]).abs());
+            dg.push(c.h * (gi[k] - ri[k]).abs());
         }
     }
     for k in 0..2 {

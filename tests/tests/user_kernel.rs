@@ -82,6 +82,7 @@ fn assert_bit_identical<A: Kernel, B: Kernel>() {
     let cases = triangles()
         .into_iter()
         .flat_map(|c| [Precision::Exact, Precision::Fast].map(|p| (c.0, c.1, c.2, p)));
+    let mut non_zero = 0;
     for (i, (tri, x, h, precision)) in cases.enumerate() {
         let a = integrals::integrate_with::<A>(&tri, x, h, precision).unwrap();
         let b = integrals::integrate_with::<B>(&tri, x, h, precision).unwrap();
@@ -102,7 +103,10 @@ fn assert_bit_identical<A: Kernel, B: Kernel>() {
             v
         };
         assert_eq!(bits(&a), bits(&b), "case {i}");
+        non_zero += usize::from(a.value() != 0.0 && a.gradient().norm() != 0.0);
     }
+    // Not vacuous: all but the triangle outside the support give non-zero integrals.
+    assert_eq!(non_zero, 2 * (triangles().len() - 1));
     // And the generated functions themselves, zone by zone.
     for zone in 0..=A::BREAKPOINTS.len() {
         for (s, d) in [(0.3, 0.4), (-0.7, 0.05), (0.0, 0.9), (1.5, 0.2)] {

@@ -228,9 +228,10 @@ impl Ord for Segment {
 const V_COMPONENTS: [usize; 4] = [IV, IV + 1, IV + 2, IM0];
 const G_COMPONENTS: [usize; 8] = [IG, IG + 1, IG + 2, IG + 3, IG + 4, IG + 5, IG0, IG0 + 1];
 
-/// Rounding-noise level of one panel's estimates, relative to its own `∫|f|`: a panel whose
-/// halves agree with the whole to this is not refined further (it would not get better).
-const NOISE: Real = 64.0 * Real::EPSILON;
+/// Rounding-noise level of one segment's estimates, relative to its own `∫|f|` and to the
+/// conditioning [`Setup::kappa`] of the barycentric coordinates: a segment whose halves agree
+/// with the whole to this is not refined further (it would not get better).
+const NOISE: Real = 32.0 * Real::EPSILON;
 
 /// Adaptive reference quadrature with explicit [`Options`].
 ///
@@ -245,7 +246,15 @@ pub fn integrate_with<K: Kernel>(
     opts: &Options,
 ) -> Result<Reference, IntegralError> {
     let u = normalize(tri, x, h)?;
-    let Some(setup) = Setup::<K>::new(u, opts.theta_order, opts.r_order, opts.kernel_values) else {
+    let Some(setup) = Setup::<K>::new(
+        tri,
+        x,
+        h,
+        u,
+        opts.theta_order,
+        opts.r_order,
+        opts.kernel_values,
+    ) else {
         return Ok(Reference::zero());
     };
     let panels = setup.panels();
@@ -309,7 +318,8 @@ pub fn integrate_with<K: Kernel>(
     let (mut total_v, mut total_g) = totals(&heap, &done);
     while total_v > target_v || total_g > target_g {
         let Some(s) = heap.pop() else { break };
-        let at_noise = s.err_v <= NOISE * s.value[IABSV] && s.err_g <= NOISE * s.value[IABSG];
+        let floor = NOISE * setup.kappa;
+        let at_noise = s.err_v <= floor * s.value[IABSV] && s.err_g <= floor * s.value[IABSG];
         let mid = 0.5 * (s.f0 + s.f1);
         let splittable = s.f0 < mid && mid < s.f1;
         if at_noise || !splittable || s.depth >= opts.max_depth || rays >= opts.max_rays {
@@ -364,7 +374,8 @@ pub fn polar_gauss<K: Kernel>(
     r_order: Option<usize>,
 ) -> Result<Reference, IntegralError> {
     let u = normalize(tri, x, h)?;
-    let Some(setup) = Setup::<K>::new(u, theta_order, r_order, KernelValues::Declared) else {
+    let Some(setup) = Setup::<K>::new(tri, x, h, u, theta_order, r_order, KernelValues::Declared)
+    else {
         return Ok(Reference::zero());
     };
     let mut acc = [0.0; N];
@@ -443,6 +454,43 @@ fn normalize(tri: &Triangle, x: Point, h: Real) -> Result<[Point; 3], IntegralEr
     Ok(u)
 }
 
+/// Just enough double-double arithmetic for the edge offsets (error-free transformations).
+mod dd {
+    use crate::math::{Point, Real};
+
+    /// `a + b = s + e` exactly.
+    fn two_sum(a: Real, b: Real) -> (Real, Real) {
+        let s = a + b;
+        let bb = s - a;
+        (s, (a - (s - bb)) + (b - bb))
+    }
+
+    /// `(v − x)/h` per coordinate as `hi + lo`, to about 1e-32 relative.
+    pub fn rel(v: Point, x: Point, h: Real) -> [(Real, Real); 2] {
+        let one = |a: Real, b: Real| {
+            let (s, e) = two_sum(a, -b);
+            let q1 = s / h;
+            let rem = (-q1).mul_add(h, s) + e;
+            (q1, rem / h)
+        };
+        [one(v.x, x.x), one(v.y, x.y)]
+    }
+
+    fn mul(a: (Real, Real), b: (Real, Real)) -> (Real, Real) {
+        let p = a.0 * b.0;
+        let e = a.0.mul_add(b.0, -p);
+        (p, e + (a.0 * b.1 + a.1 * b.0))
+    }
+
+    /// `a × b` from double-double coordinates, rounded once at the end.
+    pub fn cross(a: [(Real, Real); 2], b: [(Real, Real); 2]) -> Real {
+        let (p, pe) = mul(a[0], b[1]);
+        let (q, qe) = mul(a[1], b[0]);
+        let (s, se) = two_sum(p, -q);
+        s + (se + (pe - qe))
+    }
+}
+
 fn cross(a: Vector, b: Vector) -> Real {
     a.x * b.y - a.y * b.x
 }
@@ -468,12 +516,19 @@ struct Setup<K> {
     r: &'static Rule,
     /// `None`: the generated `K::w`, `K::dw`.
     shape: Option<&'static Shape>,
+    /// Conditioning of the pointwise barycentric coordinates: `1 + min(1, max|uᵢ|)/min height`
+    /// (their rounding error is about `ε·κ`), used for the noise floor.
+    kappa: Real,
     _k: std::marker::PhantomData<K>,
 }
 
 impl<K: Kernel> Setup<K> {
     /// `None` for a zero-area triangle (all integrals are exactly zero).
+    #[allow(clippy::too_many_arguments)]
     fn new(
+        tri: &Triangle,
+        x: Point,
+        h: Real,
         u: [Point; 3],
         theta_order: usize,
         r_order: Option<usize>,
@@ -484,28 +539,36 @@ impl<K: Kernel> Setup<K> {
         if area2 == 0.0 || !area2.is_finite() {
             return None;
         }
-        let ccw = if area2 > 0.0 {
-            [u[0], u[1], u[2]]
-        } else {
-            [u[0], u[2], u[1]]
-        };
+        let order: [usize; 3] = if area2 > 0.0 { [0, 1, 2] } else { [0, 2, 1] };
+        // Vertices relative to the particle in double-double: the offsets `c` of the edge lines
+        // are then accurate even for huge triangles whose edges pass near the particle.
+        let exact = tri.vertices.map(|v| dd::rel(v, x, h));
+        let mut max_len: Real = 0.0;
         let edges = std::array::from_fn(|j| {
-            let (a, b) = (ccw[j], ccw[(j + 1) % 3]);
-            let t = b - a;
+            let (ia, ib) = (order[j], order[(j + 1) % 3]);
+            let t = u[ib] - u[ia];
             let len = t.norm();
-            (Vector::new(t.y, -t.x) / len, cross(a, b) / len)
+            max_len = max_len.max(len);
+            (
+                Vector::new(t.y, -t.x) / len,
+                dd::cross(exact[ia], exact[ib]) / len,
+            )
         });
+        let reach = u.iter().map(|v| v.norm()).fold(0.0, Real::max).min(1.0);
+        let kappa = 1.0 + reach * max_len / area2.abs();
+        let shape = Shape::of::<K>();
         Some(Setup {
             u,
             area2,
             edges,
             theta: gauss_legendre::rule(theta_order),
             // The integrands in r are w·λᵢ·r and w'·λᵢ·r: degree ≤ deg k + 2.
-            r: gauss_legendre::rule(r_order.unwrap_or((Shape::of::<K>().degree() + 4) / 2)),
+            r: gauss_legendre::rule(r_order.unwrap_or((shape.degree() + 4) / 2)),
             shape: match values {
-                KernelValues::Declared => Some(Shape::of::<K>()),
+                KernelValues::Declared => Some(shape),
                 KernelValues::Generated => None,
             },
+            kappa,
             _k: std::marker::PhantomData,
         })
     }
@@ -529,6 +592,21 @@ impl<K: Kernel> Setup<K> {
                     for d in [n * ca + np * sa, n * ca - np * sa] {
                         dirs.push(d / d.norm());
                     }
+                }
+            }
+            // Near the edge's own direction (±np) the chord end r = c/(n·e) has a pole just
+            // outside the panels (at angle ≈ |c| from where r = 1). Grade the panels towards
+            // it geometrically (where r = 1/2, 1/4, …) so each panel stays away from the pole
+            // by about its own length.
+            if c != 0.0 && c.abs() < 0.25 {
+                let side = n * c.signum();
+                let mut delta = c.abs().max(1e-18);
+                while delta < 0.5 {
+                    let (sd, cd) = delta.sin_cos();
+                    for d in [np * cd + side * sd, -np * cd + side * sd] {
+                        dirs.push(d / d.norm());
+                    }
+                    delta *= 2.0;
                 }
             }
         }
