@@ -314,6 +314,7 @@ mod tests {
             crate::integrate::<crate::kernels::Wendland4>(&tri, Point::new(0.2, 0.3), 0.5).unwrap();
         assert_eq!(out[0]["id"], "a");
         assert_eq!(out[0]["M0"].as_f64().unwrap(), r.value());
+        #[allow(clippy::needless_range_loop)]
         for i in 0..3 {
             assert_eq!(out[0]["V"][i].as_f64().unwrap(), r.value_weights()[i]);
             assert_eq!(

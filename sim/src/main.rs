@@ -42,6 +42,9 @@ enum Command {
         /// Override the particle spacing (m).
         #[arg(long)]
         spacing: Option<f64>,
+        /// Override the boundary triangle size (in particle spacings).
+        #[arg(long)]
+        triangle_size: Option<f64>,
         /// Do not write VTK files.
         #[arg(long)]
         no_vtk: bool,
@@ -67,6 +70,7 @@ fn overrides(
     kernel: Option<String>,
     end_time: Option<f64>,
     spacing: Option<f64>,
+    triangle_size: Option<f64>,
 ) -> Result<Overrides, String> {
     let model = match model {
         Some(m) => Some(BoundaryModel::from_name(&m).ok_or_else(|| {
@@ -92,6 +96,7 @@ fn overrides(
         kernel,
         end_time,
         spacing,
+        triangle_size,
     })
 }
 
@@ -138,11 +143,12 @@ fn main() -> ExitCode {
             kernel,
             end_time,
             spacing,
+            triangle_size,
             no_vtk,
             no_frames,
             no_progress,
         } => {
-            let ov = match overrides(quick, model, kernel, end_time, spacing) {
+            let ov = match overrides(quick, model, kernel, end_time, spacing, triangle_size) {
                 Ok(o) => o,
                 Err(e) => {
                     eprintln!("error: {e}");

@@ -28,8 +28,8 @@ pub fn palette() -> Vec<u8> {
         let t = k as f64 / 253.0 * (STOPS.len() - 1) as f64;
         let i = (t.floor() as usize).min(STOPS.len() - 2);
         let f = t - i as f64;
-        for c in 0..3 {
-            p.push((STOPS[i][c] * (1.0 - f) + STOPS[i + 1][c] * f).round() as u8);
+        for (a, b) in STOPS[i].iter().zip(&STOPS[i + 1]) {
+            p.push((a * (1.0 - f) + b * f).round() as u8);
         }
     }
     p

@@ -297,7 +297,7 @@ fn run_with<K: Kernel>(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunE
             max_density_error: max,
             kinetic_energy: sim.kinetic_energy(),
             potential_energy: sim.potential_energy(),
-            front: front(&sim, scene),
+            front: front(sim, scene),
             penetrations: sim.penetrations,
         }
     };

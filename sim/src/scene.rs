@@ -185,6 +185,12 @@ struct PhysicsFile {
     #[serde(default = "zero")]
     wall_friction: Spanned<f64>,
     boundary_model: Spanned<String>,
+    #[serde(default = "d_tri")]
+    triangle_size: Spanned<f64>,
+}
+
+fn d_tri() -> Spanned<f64> {
+    Spanned::new(0..0, 1.0)
 }
 
 fn zero() -> Spanned<f64> {
@@ -441,6 +447,8 @@ pub struct Overrides {
     pub end_time: Option<f64>,
     /// Replace the particle spacing.
     pub spacing: Option<f64>,
+    /// Replace the boundary triangle size (`physics.triangle_size`, in particle spacings).
+    pub triangle_size: Option<f64>,
 }
 
 /// Where a scene comes from: a built-in name or a file.
@@ -663,6 +671,19 @@ impl Scene {
             ));
         }
 
+        let mut triangle_size = positive(&c, &file.physics.triangle_size, "physics.triangle_size")?;
+        if let Some(t) = ov.triangle_size {
+            triangle_size = t;
+        }
+        if !(0.2..=1e6).contains(&triangle_size) {
+            return Err(c.err(
+                file.physics.triangle_size.span(),
+                format!(
+                    "physics.triangle_size must be at least 0.2 (spacings), got {triangle_size}"
+                ),
+            ));
+        }
+
         // Boundaries.
         let h = support_factor * spacing;
         let mut triangles = Vec::new();
@@ -676,10 +697,11 @@ impl Scene {
             let what = format!("boundary `{label}`");
             let max_edge = match &b.max_edge {
                 Some(m) => Some(positive(&c, m, &format!("{what}: max_edge"))?),
-                // The barycentric model needs triangles no larger than the particle spacing
-                // (paper §VII).
-                None if model == BoundaryModel::MlsBarycentric => Some(spacing),
-                None => None,
+                // By default triangles of `triangle_size` spacings: the barycentric model
+                // needs them no larger than the spacing (paper §VII), and MLS contact
+                // pressures need several triangles per support to carry a pressure gradient
+                // along a wall.
+                None => Some(triangle_size * spacing),
             };
             match (&b.polygon, &b.triangles) {
                 (Some(poly), None) => {

@@ -206,6 +206,8 @@ struct Segment {
     err_v: Real,
     err_g: Real,
     priority: Real,
+    /// Consecutive splits that did not reduce the error estimate (rounding noise).
+    stalls: u8,
 }
 
 impl PartialEq for Segment {
@@ -232,6 +234,16 @@ const G_COMPONENTS: [usize; 8] = [IG, IG + 1, IG + 2, IG + 3, IG + 4, IG + 5, IG
 /// conditioning [`Setup::kappa`] of the barycentric coordinates: a segment whose halves agree
 /// with the whole to this is not refined further (it would not get better).
 const NOISE: Real = 32.0 * Real::EPSILON;
+
+/// A split whose two halves' error estimates sum to more than this fraction of their parent's
+/// made no progress; after [`MAX_STALLS`] such splits in a row the estimate is taken to be
+/// rounding noise (of the chord ends, say) and the segment is not split again. Truncation
+/// errors shrink by `1/2` per split at worst (a jump), `1/4` for a kink, far more when smooth.
+const STALL_RATIO: Real = 0.75;
+const MAX_STALLS: u8 = 3;
+
+/// A segment whose estimates are below this fraction of the targets is not worth splitting.
+const NEGLIGIBLE: Real = 1e-3;
 
 /// Adaptive reference quadrature with explicit [`Options`].
 ///
@@ -278,6 +290,7 @@ pub fn integrate_with<K: Kernel>(
             err_v: V_COMPONENTS.iter().map(dev).fold(0.0, Real::max),
             err_g: G_COMPONENTS.iter().map(dev).fold(0.0, Real::max),
             priority: 0.0,
+            stalls: 0,
         }
     };
     let mut segments: Vec<Segment> = Vec::with_capacity(panels.len());
@@ -308,23 +321,33 @@ pub fn integrate_with<K: Kernel>(
         s.priority = priority(&s);
         heap.push(s);
     }
+    // Segments retired without reaching the tolerance on their own: at rounding noise, or
+    // negligible against the target. Their estimates are reported but no longer drive the loop.
     let mut done: Vec<Segment> = Vec::new();
     let mut converged = true;
-    let totals = |heap: &std::collections::BinaryHeap<Segment>, done: &[Segment]| {
+    let active = |heap: &std::collections::BinaryHeap<Segment>| {
         heap.iter()
-            .chain(done)
             .fold((0.0, 0.0), |(v, g), s| (v + s.err_v, g + s.err_g))
     };
-    let (mut total_v, mut total_g) = totals(&heap, &done);
+    let (mut total_v, mut total_g) = active(&heap);
+    let floor = NOISE * setup.kappa;
     while total_v > target_v || total_g > target_g {
         let Some(s) = heap.pop() else { break };
-        let floor = NOISE * setup.kappa;
-        let at_noise = s.err_v <= floor * s.value[IABSV] && s.err_g <= floor * s.value[IABSG];
+        let at_noise = (s.err_v <= floor * s.value[IABSV] && s.err_g <= floor * s.value[IABSG])
+            || s.stalls >= MAX_STALLS;
+        let negligible = s.err_v <= NEGLIGIBLE * target_v && s.err_g <= NEGLIGIBLE * target_g;
         let mid = 0.5 * (s.f0 + s.f1);
         let splittable = s.f0 < mid && mid < s.f1;
-        if at_noise || !splittable || s.depth >= opts.max_depth || rays >= opts.max_rays {
-            converged &= at_noise;
+        if at_noise
+            || negligible
+            || !splittable
+            || s.depth >= opts.max_depth
+            || rays >= opts.max_rays
+        {
+            converged &= at_noise || negligible;
             let out_of_budget = rays >= opts.max_rays;
+            total_v -= s.err_v;
+            total_g -= s.err_g;
             done.push(s);
             if out_of_budget {
                 break;
@@ -335,6 +358,9 @@ pub fn integrate_with<K: Kernel>(
         let mut b = make(s.panel, mid, s.f1, &s.right, s.depth + 1);
         a.priority = priority(&a);
         b.priority = priority(&b);
+        let stalled = a.priority + b.priority > STALL_RATIO * s.priority;
+        let stalls = if stalled { s.stalls + 1 } else { 0 };
+        (a.stalls, b.stalls) = (stalls, stalls);
         rays += 2 * per_segment;
         total_v += a.err_v + b.err_v - s.err_v;
         total_g += a.err_g + b.err_g - s.err_g;
@@ -342,10 +368,13 @@ pub fn integrate_with<K: Kernel>(
         heap.push(b);
         if total_v <= target_v && total_g <= target_g {
             // Running sums drift; confirm with exact ones before stopping.
-            (total_v, total_g) = totals(&heap, &done);
+            (total_v, total_g) = active(&heap);
         }
     }
-    let (total_v, total_g) = totals(&heap, &done);
+    let (total_v, total_g) = heap
+        .iter()
+        .chain(&done)
+        .fold((0.0, 0.0), |(v, g), s| (v + s.err_v, g + s.err_g));
     let mut acc = [0.0; N];
     let mut count = 0;
     for s in heap.iter().chain(&done) {
@@ -507,8 +536,6 @@ struct Panel {
 struct Setup<K> {
     /// Vertices as given.
     u: [Vector; 3],
-    /// Twice the signed area, as given.
-    area2: Real,
     /// Per edge of the counter-clockwise triangle: outward unit normal `n` and `c = n·p`;
     /// the triangle is `{u : n·u ≤ c}` for all three.
     edges: [(Vector, Real); 3],
@@ -516,7 +543,10 @@ struct Setup<K> {
     r: &'static Rule,
     /// `None`: the generated `K::w`, `K::dw`.
     shape: Option<&'static Shape>,
-    /// Conditioning of the pointwise barycentric coordinates: `1 + min(1, max|uᵢ|)/min height`
+    /// Per vertex `i` (as given): `(n, c, 1/heightᵢ)` of the opposite edge, so that
+    /// `λᵢ(p) = (c − n·p)/heightᵢ` (distance to the opposite edge over the height).
+    bary: [(Vector, Real, Real); 3],
+    /// Conditioning of the pointwise barycentric coordinates, `1 + maxᵢ (|cᵢ| + min(1, max|u|))/heightᵢ`
     /// (their rounding error is about `ε·κ`), used for the noise floor.
     kappa: Real,
     _k: std::marker::PhantomData<K>,
@@ -535,32 +565,47 @@ impl<K: Kernel> Setup<K> {
         values: KernelValues,
     ) -> Option<Self> {
         let u = u.map(|p| p.coords);
-        let area2 = cross(u[1] - u[0], u[2] - u[0]);
-        if area2 == 0.0 || !area2.is_finite() {
+        // Twice the signed area from the vertices' differences in double-double (exact
+        // differences of the inputs), so that slivers keep accurate heights.
+        let v = tri.vertices;
+        let area2 = dd::cross(dd::rel(v[1], v[0], h), dd::rel(v[2], v[0], h));
+        let rough = cross(u[1] - u[0], u[2] - u[0]);
+        if area2 == 0.0 || rough == 0.0 || !area2.is_finite() {
             return None;
         }
         let order: [usize; 3] = if area2 > 0.0 { [0, 1, 2] } else { [0, 2, 1] };
         // Vertices relative to the particle in double-double: the offsets `c` of the edge lines
         // are then accurate even for huge triangles whose edges pass near the particle.
         let exact = tri.vertices.map(|v| dd::rel(v, x, h));
-        let mut max_len: Real = 0.0;
-        let edges = std::array::from_fn(|j| {
+        let edges: [(Vector, Real); 3] = std::array::from_fn(|j| {
             let (ia, ib) = (order[j], order[(j + 1) % 3]);
             let t = u[ib] - u[ia];
             let len = t.norm();
-            max_len = max_len.max(len);
             (
                 Vector::new(t.y, -t.x) / len,
                 dd::cross(exact[ia], exact[ib]) / len,
             )
         });
         let reach = u.iter().map(|v| v.norm()).fold(0.0, Real::max).min(1.0);
-        let kappa = 1.0 + reach * max_len / area2.abs();
+        let mut kappa: Real = 1.0;
+        let bary = std::array::from_fn(|i| {
+            // The counter-clockwise edge j runs from order[j] to order[j+1]; the one opposite
+            // vertex i is the edge that contains neither.
+            let j = (0..3)
+                .find(|&j| order[j] != i && order[(j + 1) % 3] != i)
+                .unwrap_or(0);
+            let (n, c) = edges[j];
+            // The distance of vertex i from the opposite edge's line.
+            let (a, b) = (u[order[j]], u[order[(j + 1) % 3]]);
+            let height = area2.abs() / (b - a).norm();
+            kappa = kappa.max(1.0 + (c.abs() + reach) / height.abs());
+            (n, c, 1.0 / height)
+        });
         let shape = Shape::of::<K>();
         Some(Setup {
             u,
-            area2,
             edges,
+            bary,
             theta: gauss_legendre::rule(theta_order),
             // The integrands in r are w·λᵢ·r and w'·λᵢ·r: degree ≤ deg k + 2.
             r: gauss_legendre::rule(r_order.unwrap_or((shape.degree() + 4) / 2)),
@@ -672,7 +717,7 @@ impl<K: Kernel> Setup<K> {
                 return;
             }
         }
-        if !(lo < hi) {
+        if lo >= hi || lo.is_nan() || hi.is_nan() {
             return;
         }
         let mut a = lo;
@@ -693,8 +738,7 @@ impl<K: Kernel> Setup<K> {
     /// this is the innermost loop.)
     fn radial(&self, e: [Real; 2], a: Real, b: Real, weight: Real, acc: &mut [Real; N]) {
         let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-        let u = self.u.map(|v| [v.x, v.y]);
-        let inv_area2 = 1.0 / self.area2;
+        let bary = self.bary.map(|(n, c, ih)| (n.x, n.y, c, ih));
         for (t, w) in self.r.nodes.iter().zip(&self.r.weights) {
             let r = mid + half * t;
             let wt = weight * half * w * r;
@@ -707,10 +751,8 @@ impl<K: Kernel> Setup<K> {
             // −w'(r)·(u/|u|): the gradient with respect to the particle (x − x' = −h u).
             let gm = -wt * w1;
             let (gx, gy) = (gm * e[0], gm * e[1]);
-            for i in 0..3 {
-                let (b, c) = (u[(i + 1) % 3], u[(i + 2) % 3]);
-                let lam =
-                    ((b[0] - p[0]) * (c[1] - p[1]) - (b[1] - p[1]) * (c[0] - p[0])) * inv_area2;
+            for (i, &(nx, ny, c, ih)) in bary.iter().enumerate() {
+                let lam = (c - (nx * p[0] + ny * p[1])) * ih;
                 acc[IV + i] += lam * f;
                 acc[IG + 2 * i] += lam * gx;
                 acc[IG + 2 * i + 1] += lam * gy;

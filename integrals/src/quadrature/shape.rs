@@ -27,6 +27,21 @@ struct Piece {
     inv_half: Real,
     w: Vec<Real>,
     dw: Vec<Real>,
+    /// For the last piece: below `1 − q = tau`, `w` and `w'` as polynomials in `t = 1 − q`
+    /// (monomials, Horner), which keeps *relative* accuracy as `w → 0` at the support edge
+    /// (near-tangent caps).
+    edge: Option<Edge>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct Edge {
+    tau: Real,
+    w: Vec<Real>,
+    dw: Vec<Real>,
+}
+
+fn horner(a: &[Real], t: Real) -> Real {
+    a.iter().rev().fold(0.0, |s, &c| s * t + c)
 }
 
 /// `w` and `w'` of one kernel, piece by piece (zero for `q ≥ 1`).
@@ -105,12 +120,32 @@ impl Shape {
                 let half = (b - a) * q(1, 2);
                 let w = chebyshev(&compose(k, &mid, &half));
                 let dw = chebyshev(&compose(&k.derivative(), &mid, &half));
+                let edge = (*b == qi(1)).then(|| {
+                    let tau = if (b - a) * q(1, 2) < q(1, 4) {
+                        (b - a) * q(1, 2)
+                    } else {
+                        q(1, 4)
+                    };
+                    let one_minus = |p: &UPoly| -> Vec<Real> {
+                        compose(p, &qi(1), &qi(-1))
+                            .coeffs()
+                            .iter()
+                            .map(round)
+                            .collect()
+                    };
+                    Edge {
+                        tau: to_f64(&tau).expect("finite"),
+                        w: one_minus(k),
+                        dw: one_minus(&k.derivative()),
+                    }
+                });
                 Piece {
                     to: to_f64(b).expect("finite breakpoint"),
                     mid: to_f64(&mid).expect("finite breakpoint"),
                     inv_half: to_f64(&(qi(1) / &half)).expect("finite breakpoint"),
                     w: w.iter().map(round).collect(),
                     dw: dw.iter().map(round).collect(),
+                    edge,
                 }
             })
             .collect();
@@ -141,14 +176,18 @@ impl Shape {
 
     /// `w(q) = C k(q)`, zero for `q ≥ 1`.
     pub fn w(&self, q: Real) -> Real {
-        self.piece(q)
-            .map_or(0.0, |p| clenshaw(&p.w, (q - p.mid) * p.inv_half))
+        self.piece(q).map_or(0.0, |p| match &p.edge {
+            Some(e) if 1.0 - q < e.tau => horner(&e.w, 1.0 - q),
+            _ => clenshaw(&p.w, (q - p.mid) * p.inv_half),
+        })
     }
 
     /// `w'(q) = C k'(q)`, zero for `q ≥ 1`.
     pub fn dw(&self, q: Real) -> Real {
-        self.piece(q)
-            .map_or(0.0, |p| clenshaw(&p.dw, (q - p.mid) * p.inv_half))
+        self.piece(q).map_or(0.0, |p| match &p.edge {
+            Some(e) if 1.0 - q < e.tau => horner(&e.dw, 1.0 - q),
+            _ => clenshaw(&p.dw, (q - p.mid) * p.inv_half),
+        })
     }
 }
 
@@ -182,10 +221,26 @@ mod tests {
         let c = 78.0 / (7.0 * std::f64::consts::PI);
         assert!((s.w(0.0) - c).abs() <= 4.0 * f64::EPSILON * c);
         assert!((s.w(0.5) - c * 61.0 / 1024.0).abs() <= 4.0 * f64::EPSILON * c);
-        // Near q = 1 the value (1 − q)^8·(…) is tiny and must stay accurate in absolute terms.
-        let q = 0.999;
-        let exact = c * (1e-3_f64).powi(8) * (1.0 + 8.0 * q + 25.0 * q * q + 32.0 * q * q * q);
-        assert!((s.w(q) - exact).abs() < 1e-15, "{} vs {exact}", s.w(q));
+        // Near q = 1 the value (1 − q)^8·(…) is tiny and stays accurate relative to itself.
+        for t in [0.2_f64, 1e-3, 1e-6, 1e-9] {
+            let q = 1.0 - t;
+            let t = 1.0 - q;
+            let exact = c * t.powi(8) * (1.0 + 8.0 * q + 25.0 * q * q + 32.0 * q * q * q);
+            assert!(
+                (s.w(q) - exact).abs() < 1e-14 * exact,
+                "{} vs {exact}",
+                s.w(q)
+            );
+            // k' = −8 t⁷ P + t⁸ P' with P = 1 + 8q + 25q² + 32q³.
+            let p = 1.0 + 8.0 * q + 25.0 * q * q + 32.0 * q * q * q;
+            let dp = 8.0 + 50.0 * q + 96.0 * q * q;
+            let exact = c * (-8.0 * t.powi(7) * p + t.powi(8) * dp);
+            assert!(
+                (s.dw(q) - exact).abs() < 1e-14 * exact.abs(),
+                "{} vs {exact}",
+                s.dw(q)
+            );
+        }
         // cubic: k(1/2) = 1/8 from both pieces.
         let s = Shape::of::<Cubic>();
         let c = 80.0 / (7.0 * std::f64::consts::PI);
