@@ -749,6 +749,11 @@ impl<K: Kernel> Sim<K> {
                 .zip(self.rho.par_iter())
                 .for_each(|(s, r)| *s = static_error(*r, rho0) + dt * *s);
             let err = residual(&self.src, &self.kappa) / rho0;
+            if std::env::var_os("SIM_DEBUG").is_some() && self.steps % 100 == 50 {
+                let comp: f64 = self.src.iter().map(|s| s.max(0.0)).sum::<f64>() / (self.len() as f64 * rho0);
+                let exp: f64 = self.src.iter().zip(&self.kappa).map(|(s, k)| if *k > 0.0 { (-s).max(0.0) } else { 0.0 }).sum::<f64>() / (self.len() as f64 * rho0);
+                eprintln!("step {} it {it} err {err:.3e} compression {comp:.3e} expansion {exp:.3e}", self.steps);
+            }
             if (it >= MIN_DENSITY_ITERATIONS && err <= tol) || it >= cap {
                 return (it, it >= cap && err > tol);
             }
