@@ -1,5 +1,7 @@
 //! Shared helpers for the workspace-level integration tests: fixture loading and error measures.
 
+pub mod strategies;
+
 use integrals::kernels::BuiltIn;
 use integrals::{with_builtin, Triangle, TriangleIntegrals};
 use nalgebra::Point2;

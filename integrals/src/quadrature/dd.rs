@@ -40,6 +40,42 @@ pub(super) fn cross(a: [Dd; 2], b: [Dd; 2]) -> Real {
     s + (se + (pe - qe))
 }
 
+/// `a·b = p + e` exactly.
+fn two_prod(a: Real, b: Real) -> Dd {
+    let p = a * b;
+    (p, a.mul_add(b, -p))
+}
+
+/// Adds `t` to the nonoverlapping expansion `e` exactly (Shewchuk's Grow-Expansion).
+fn grow(e: &mut Vec<Real>, t: Real) {
+    let mut q = t;
+    for x in e.iter_mut() {
+        let (s, err) = two_sum(q, *x);
+        *x = err;
+        q = s;
+    }
+    e.push(q);
+}
+
+/// `(b − a) × (c − a)` of double coordinates, computed exactly and rounded once: zero exactly
+/// when the three points are collinear (an exact orientation test).
+pub(super) fn orient(a: Point, b: Point, c: Point) -> Real {
+    let (bx, by) = (two_sum(b.x, -a.x), two_sum(b.y, -a.y));
+    let (cx, cy) = (two_sum(c.x, -a.x), two_sum(c.y, -a.y));
+    let mut e = Vec::with_capacity(24);
+    for (x, y, sign) in [(bx, cy, 1.0), (by, cx, -1.0)] {
+        for xi in [x.0, x.1] {
+            for yi in [y.0, y.1] {
+                let (p, err) = two_prod(xi, yi);
+                grow(&mut e, sign * p);
+                grow(&mut e, sign * err);
+            }
+        }
+    }
+    // Nonoverlapping and increasing in magnitude: summing from the small end is faithful.
+    e.iter().fold(0.0, |s, &x| s + x)
+}
+
 /// The double nearest to `hi + lo`.
 pub(super) fn round(a: Dd) -> Real {
     a.0 + a.1
@@ -57,6 +93,19 @@ mod tests {
         let b = rel(Point::new(-1e8, 1.0 + 2f64.powi(-20)), Point::origin(), 1.0);
         let c = cross(a, b) / 2e8;
         assert!((c - (1.0 + 2f64.powi(-21))).abs() < 1e-15, "{c}");
+    }
+
+    #[test]
+    fn orientation_is_exact() {
+        // Collinear dyadic points whose rounded cross product is not zero in general.
+        let a = Point::new(0.6387939453125, 1.0572509765625);
+        let b = Point::new(0.6116943359375, 1.10693359375);
+        let c = Point::new(0.6849365234375, 0.97265625);
+        assert_eq!(orient(a, b, c), 0.0);
+        // A sliver of area 2⁻¹⁰⁰ next to coordinates of size 1.
+        let d = Point::new(1.0, 1.0 + 2f64.powi(-52));
+        let o = orient(Point::new(0.0, 0.0), Point::new(1.0, 1.0), d);
+        assert_eq!(o, 2f64.powi(-52));
     }
 
     #[test]

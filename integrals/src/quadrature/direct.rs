@@ -3,12 +3,17 @@
 //! subdivision into four (see the [module docs](super)).
 
 use super::gauss_legendre::{self, Rule};
-use super::{add, deviation, Acc, Geometry, Options, Outcome, Values, IABSG, IABSV, N, NOISE};
+use super::{add, dd, deviation, Acc, Geometry, Options, Outcome, Values, IABSG, IABSV, N, NOISE};
+use super::{MAX_STALLS, STALL_RATIO};
 use crate::kernel::Kernel;
 use crate::math::{Real, Vector};
 
 /// Points per direction of the collapsed rule (exact for polynomials of degree 15).
 const ORDER: usize = 8;
+
+/// Below this diameter (in units of `h`) the direct method also takes triangles that straddle
+/// a breakpoint or the support circle.
+const TINY: Real = 1e-3;
 
 /// The triangle must be this many diameters away from the particle (the branch point of
 /// `|u|`), so that the rule converges fast.
@@ -27,7 +32,8 @@ fn segment_distance(a: Vector, b: Vector) -> Real {
 
 /// Whether the direct method applies: the particle outside the triangle, at least
 /// [`SEPARATION`] diameters away, and the whole triangle inside one zone between consecutive
-/// circles (so that `W` is one polynomial in `|u|` over it, analytic away from the particle).
+/// circles (so that `W` is one polynomial in `|u|` over it, analytic away from the particle),
+/// or the triangle tiny ([`TINY`]).
 pub(super) fn applicable<K: Kernel>(geo: &Geometry) -> bool {
     if geo.edges.iter().all(|&(_, c)| c >= 0.0) {
         return false; // the particle is inside or on the boundary
@@ -42,6 +48,13 @@ pub(super) fn applicable<K: Kernel>(geo: &Geometry) -> bool {
         .fold(0.0, Real::max);
     if !(near < 1.0 && near >= SEPARATION * diameter) {
         return false;
+    }
+    // Tiny triangles may straddle a circle: the kink (a jump in a high derivative of `w`, or
+    // the support edge where `w ~ (1 − q)^m` meets 0) then lies inside the triangle, but the
+    // adaptive subdivision resolves it in a few levels when the triangle is this small, and
+    // polar coordinates could not keep the relative accuracy.
+    if diameter <= TINY {
+        return true;
     }
     match K::BREAKPOINTS.iter().position(|&b| near < b) {
         Some(zone) => far <= K::BREAKPOINTS[zone],
@@ -72,7 +85,9 @@ struct Direct<'a, K> {
     values: &'a Values<K>,
     rule: &'static Rule,
     tol: Real,
+    abs_floor: Real,
     max_depth: u32,
+    max_nodes: usize,
     cells: usize,
     nodes: usize,
     err: Real,
@@ -80,6 +95,25 @@ struct Direct<'a, K> {
 }
 
 impl<K: Kernel> Direct<'_, K> {
+    /// `1 − |p|` for `p = u₀ + d`, with `u₀` in double-double: accurate near the support
+    /// edge, where the kernel is `~(1 − |p|)^m` (a tiny triangle straddling the support).
+    fn one_minus_r(&self, d: Vector, r: Real) -> Real {
+        if r < 0.5 {
+            return 1.0 - r;
+        }
+        let [x, y] = self.geo.u0;
+        // (x + d)² + (y + d)² − 1 with x, y = hi + lo: the large terms exactly by fma.
+        let sq = |a: dd::Dd, b: Real| {
+            let (hi, lo) = (a.0, a.1 + b);
+            let p = hi * hi;
+            (p, hi.mul_add(hi, -p) + lo * (2.0 * hi + lo))
+        };
+        let (px, ex) = sq(x, d.x);
+        let (py, ey) = sq(y, d.y);
+        let one_minus = ((1.0 - px) - py) + (-ex - ey);
+        one_minus / (1.0 + r)
+    }
+
     /// The collapsed rule over one cell.
     fn cell(&mut self, cell: &Cell) -> Acc {
         let [a, b, c] = cell.0;
@@ -99,18 +133,27 @@ impl<K: Kernel> Direct<'_, K> {
                 let l1 = m0 * a[0] + m1 * b[0] + m2 * c[0];
                 let l2 = m0 * a[1] + m1 * b[1] + m2 * c[1];
                 let l0 = m0 * a0 + m1 * b0 + m2 * c0;
-                let p = u0 + e1 * l1 + e2 * l2;
+                let d = e1 * l1 + e2 * l2;
+                let p = u0 + d;
                 let rr = p.norm();
                 let weight = 0.25 * wa * wb * s * jac;
-                self.values
-                    .add_node(&mut acc, weight, rr, [p.x / rr, p.y / rr], [l0, l1, l2]);
+                let t = self.one_minus_r(d, rr);
+                self.values.add_node(
+                    &mut acc,
+                    weight,
+                    [rr, t],
+                    [p.x / rr, p.y / rr],
+                    [l0, l1, l2],
+                );
             }
         }
         self.nodes += r.order() * r.order();
         acc
     }
 
-    fn adapt(&mut self, cell: &Cell, whole: &Acc, depth: u32) -> Acc {
+    /// `whole` is the cell's own rule; `parent_err` the estimate of its parent (for the stall
+    /// test), `stalls` how many splits in a row did not improve it.
+    fn adapt(&mut self, cell: &Cell, whole: &Acc, depth: u32, parent_err: Real, stalls: u8) -> Acc {
         let kids = cell.children();
         let parts = kids.map(|k| self.cell(&k));
         let mut sum = [0.0; N];
@@ -118,17 +161,25 @@ impl<K: Kernel> Direct<'_, K> {
             add(&mut sum, p);
         }
         let (err_v, err_g) = deviation(&sum, whole);
+        let err = Real::max(err_v, err_g);
         let tol = self.tol.max(NOISE);
-        let ok = err_v <= tol * sum[IABSV] && err_g <= tol * sum[IABSG];
-        if ok || depth >= self.max_depth {
-            self.converged &= ok;
+        let ok = (err_v <= tol * sum[IABSV] && err_g <= tol * sum[IABSG]) || err <= self.abs_floor;
+        // Four children whose estimates do not beat their parent's are rounding noise.
+        let stalls = if err > STALL_RATIO * parent_err {
+            stalls + 1
+        } else {
+            0
+        };
+        let noise = stalls >= MAX_STALLS;
+        if ok || noise || depth >= self.max_depth || self.nodes >= self.max_nodes {
+            self.converged &= ok || noise;
             self.cells += 4;
-            self.err += Real::max(err_v, err_g);
+            self.err += err;
             return sum;
         }
         let mut out = [0.0; N];
         for (k, p) in kids.iter().zip(&parts) {
-            add(&mut out, &self.adapt(k, p, depth + 1));
+            add(&mut out, &self.adapt(k, p, depth + 1, err, stalls));
         }
         out
     }
@@ -141,7 +192,9 @@ pub(super) fn adaptive<K: Kernel>(geo: &Geometry, values: &Values<K>, opts: &Opt
         values,
         rule: gauss_legendre::rule(ORDER),
         tol: opts.tol,
+        abs_floor: opts.abs_floor,
         max_depth: (opts.max_depth / 4).max(1),
+        max_nodes: opts.max_rays,
         cells: 0,
         nodes: 0,
         err: 0.0,
@@ -149,7 +202,7 @@ pub(super) fn adaptive<K: Kernel>(geo: &Geometry, values: &Values<K>, opts: &Opt
     };
     let top = Cell([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
     let whole = d.cell(&top);
-    let acc = d.adapt(&top, &whole, 0);
+    let acc = d.adapt(&top, &whole, 0, Real::INFINITY, 0);
     Outcome {
         acc,
         error_estimate: d.err,

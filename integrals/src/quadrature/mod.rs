@@ -37,17 +37,22 @@
 //!   relative precision.
 //!
 //! **Direct** (small triangles away from the particle, inside one zone between circles, where
-//! `W` is smooth over the whole triangle): collapsed (Duffy) tensor Gauss–Legendre over the
-//! triangle in its own barycentric coordinates, with adaptive subdivision into four. This keeps
-//! *relative* accuracy for tiny triangles, which polar coordinates about a distant particle
-//! cannot (the chord `r_hi − r_lo` is a difference of two `O(|u|)` numbers).
+//! `W` is smooth over the whole triangle; or tiny ones, diameter ≤ 1e-3 h, anywhere outside the
+//! particle): collapsed (Duffy) tensor Gauss–Legendre over the triangle in its own barycentric
+//! coordinates, with adaptive subdivision into four, and `1 − |u|` from double-double near the
+//! support edge. This keeps *relative* accuracy for tiny triangles, which polar coordinates
+//! about a distant particle cannot (the chord `r_hi − r_lo` is a difference of two `O(|u|)`
+//! numbers).
 //!
-//! The geometry comes from the exact inputs: edge-line offsets and the area in double-double
-//! ([`dd`]), so huge triangles whose edges pass near the particle and long slivers stay accurate.
+//! The geometry comes from the exact inputs: the area by an exact orientation test, edge
+//! vectors and edge-line offsets in double-double (error-free transformations), so huge
+//! triangles whose edges pass near the particle, slivers and tiny triangles stay accurate.
 //!
 //! # Accuracy
-//! About `1e-16…1e-15` absolute (on `V` and `h·G`) on the fixture categories, including hard
-//! ones; see `tests/tests/quadrature_vs_fixtures.rs` for the measured errors.
+//! Against the 25-digit fixtures (`tests/tests/quadrature_vs_fixtures.rs`, all 16 categories,
+//! six kernels): absolute errors ≤ 1.2e-15 on `V` and `h·G` everywhere, exact zeros outside the
+//! support, scaled errors (DESIGN.md §3) ≤ 6e-14 on the ordinary categories. Typical cost:
+//! about 1000 rays (a few hundred µs) per triangle.
 //!
 //! # Example
 //! ```
@@ -173,6 +178,10 @@ pub struct Options {
     pub kernel_values: KernelValues,
     /// Allow the direct method for small triangles in a smooth zone (else always polar).
     pub direct: bool,
+    /// Absolute error estimates (dimensionless, `V` and `h·G`) below this are never refined,
+    /// whatever the relative tolerance: it bounds the work on triangles whose answers are far
+    /// below any meaningful size (DESIGN.md §3 asks for `1e-32` absolute below `1e-20`).
+    pub abs_floor: Real,
 }
 
 impl Default for Options {
@@ -182,9 +191,10 @@ impl Default for Options {
             theta_order: 16,
             r_order: None,
             max_depth: 60,
-            max_rays: 1_000_000,
+            max_rays: 250_000,
             kernel_values: KernelValues::Declared,
             direct: true,
+            abs_floor: 1e-34,
         }
     }
 }
@@ -270,6 +280,14 @@ const G_COMPONENTS: [usize; 8] = [IG, IG + 1, IG + 2, IG + 3, IG + 4, IG + 5, IG
 /// cell whose halves agree with the whole to this is not refined further.
 const NOISE: Real = 32.0 * Real::EPSILON;
 
+/// A split whose halves' error estimates sum to more than this fraction of their parent's
+/// made no progress; after [`MAX_STALLS`] such splits in a row the estimate is taken to be
+/// rounding noise (of chord ends or node positions) and the cell is not split again.
+/// Truncation errors shrink by `1/2` per split at worst (a jump), `1/4` for a kink, far more
+/// when smooth.
+const STALL_RATIO: Real = 0.75;
+const MAX_STALLS: u8 = 3;
+
 type Acc = [Real; N];
 
 fn add(acc: &mut Acc, x: &Acc) {
@@ -335,10 +353,11 @@ impl<K: Kernel> Values<K> {
         }
     }
 
+    /// `(w(q), w'(q))`; `t = 1 − q`, possibly more accurate than `1 − q` rounded.
     #[inline]
-    fn at(&self, q: Real) -> (Real, Real) {
+    fn at(&self, q: Real, t: Real) -> (Real, Real) {
         match self.shape {
-            Some(s) => (s.w(q), s.dw(q)),
+            Some(s) => s.w_dw(q, t),
             None => (K::w(q), K::dw(q)),
         }
     }
@@ -348,11 +367,11 @@ impl<K: Kernel> Values<K> {
         Shape::of::<K>().degree()
     }
 
-    /// Adds one node: `weight·(λᵢ w, −λᵢ w' û, w, −w' û, |w|, |w'|)` at distance `r` in
-    /// direction `(ex, ey)` (unit), with barycentric coordinates `lam`.
+    /// Adds one node: `weight·(λᵢ w, −λᵢ w' û, w, −w' û, |w|, |w'|)` at distance `r`
+    /// (`t = 1 − r`) in direction `(ex, ey)` (unit), with barycentric coordinates `lam`.
     #[inline]
-    fn add_node(&self, acc: &mut Acc, weight: Real, r: Real, e: [Real; 2], lam: [Real; 3]) {
-        let (w0, w1) = self.at(r);
+    fn add_node(&self, acc: &mut Acc, weight: Real, r: [Real; 2], e: [Real; 2], lam: [Real; 3]) {
+        let (w0, w1) = self.at(r[0], r[1]);
         let f = weight * w0;
         // −w'(r)·(u/|u|): the gradient with respect to the particle (x − x' = −h u).
         let gm = -weight * w1;
@@ -406,6 +425,8 @@ fn cross(a: Vector, b: Vector) -> Real {
 struct Geometry {
     /// Vertices `(vᵢ − x)/h`, as given (rounded).
     u: [Vector; 3],
+    /// `(v₀ − x)/h` in double-double.
+    u0: [dd::Dd; 2],
     /// `(v₁ − v₀)/h` and `(v₂ − v₀)/h`, from exact differences.
     e1: Vector,
     e2: Vector,
@@ -427,12 +448,13 @@ impl Geometry {
     fn new(tri: &Triangle, x: Point, h: Real, u: [Point; 3]) -> Option<Self> {
         let u = u.map(|p| p.coords);
         let v = tri.vertices;
-        let (d1, d2) = (dd::rel(v[1], v[0], h), dd::rel(v[2], v[0], h));
-        let area2 = dd::cross(d1, d2);
-        let rough = cross(u[1] - u[0], u[2] - u[0]);
-        if area2 == 0.0 || rough == 0.0 || !area2.is_finite() {
+        // Twice the signed area, exactly from the inputs (zero exactly iff collinear), then
+        // scaled; the edge vectors from exact differences.
+        let area2 = dd::orient(v[0], v[1], v[2]) / h / h;
+        if area2 == 0.0 || !area2.is_finite() {
             return None;
         }
+        let (d1, d2) = (dd::rel(v[1], v[0], h), dd::rel(v[2], v[0], h));
         let e1 = Vector::new(dd::round(d1[0]), dd::round(d1[1]));
         let e2 = Vector::new(dd::round(d2[0]), dd::round(d2[1]));
         let order: [usize; 3] = if area2 > 0.0 { [0, 1, 2] } else { [0, 2, 1] };
@@ -441,7 +463,10 @@ impl Geometry {
         let exact = v.map(|v| dd::rel(v, x, h));
         let edges: [(Vector, Real); 3] = std::array::from_fn(|j| {
             let (ia, ib) = (order[j], order[(j + 1) % 3]);
-            let t = u[ib] - u[ia];
+            // The edge vector from exact differences: its direction stays accurate for tiny
+            // triangles far from the particle.
+            let d = dd::rel(v[ib], v[ia], h);
+            let t = Vector::new(dd::round(d[0]), dd::round(d[1]));
             let len = t.norm();
             (
                 Vector::new(t.y, -t.x) / len,
@@ -457,13 +482,15 @@ impl Geometry {
                 .find(|&j| order[j] != i && order[(j + 1) % 3] != i)
                 .unwrap_or(0);
             let (n, c) = edges[j];
-            let (a, b) = (u[order[j]], u[order[(j + 1) % 3]]);
-            let height = area2.abs() / (b - a).norm();
+            let (a, b) = (v[order[j]], v[order[(j + 1) % 3]]);
+            let d = dd::rel(b, a, h);
+            let height = area2.abs() / Vector::new(dd::round(d[0]), dd::round(d[1])).norm();
             kappa = kappa.max(1.0 + (c.abs() + reach) / height);
             (n, c, 1.0 / height)
         });
         Some(Geometry {
             u,
+            u0: exact[0],
             e1,
             e2,
             area2,

@@ -3,17 +3,10 @@
 
 use super::gauss_legendre::{self, Rule};
 use super::{add, cross, deviation, Acc, Geometry, Options, Outcome, Values, IABSG, IABSV, N};
-use super::NOISE;
+use super::{MAX_STALLS, NOISE, STALL_RATIO};
 use crate::kernel::Kernel;
 use crate::math::{Real, Vector};
 use std::collections::BinaryHeap;
-
-/// A split whose two halves' error estimates sum to more than this fraction of their parent's
-/// made no progress; after [`MAX_STALLS`] such splits in a row the estimate is taken to be
-/// rounding noise (of the chord ends, say) and the segment is not split again. Truncation
-/// errors shrink by `1/2` per split at worst (a jump), `1/4` for a kink, far more when smooth.
-const STALL_RATIO: Real = 0.75;
-const MAX_STALLS: u8 = 3;
 
 /// A segment whose estimates are below this fraction of the targets is not worth splitting.
 const NEGLIGIBLE: Real = 1e-3;
@@ -139,8 +132,16 @@ impl<'a, K: Kernel> Polar<'a, K> {
         let scale_g: Real = segments.iter().map(|s| s.value[IABSG]).sum();
         let (target_v, target_g) = (opts.tol * scale_v, opts.tol * scale_g);
         let priority = |s: &Segment| {
-            let pv = if scale_v > 0.0 { s.err_v / scale_v } else { 0.0 };
-            let pg = if scale_g > 0.0 { s.err_g / scale_g } else { 0.0 };
+            let pv = if scale_v > 0.0 {
+                s.err_v / scale_v
+            } else {
+                0.0
+            };
+            let pg = if scale_g > 0.0 {
+                s.err_g / scale_g
+            } else {
+                0.0
+            };
             pv.max(pg)
         };
         let mut heap = BinaryHeap::with_capacity(2 * segments.len());
@@ -160,15 +161,14 @@ impl<'a, K: Kernel> Polar<'a, K> {
         let floor = NOISE * self.geo.kappa;
         while total_v > target_v || total_g > target_g {
             let Some(s) = heap.pop() else { break };
-            let at_noise = (s.err_v <= floor * s.value[IABSV]
-                && s.err_g <= floor * s.value[IABSG])
+            let at_noise = (s.err_v <= floor * s.value[IABSV] && s.err_g <= floor * s.value[IABSG])
                 || s.stalls >= MAX_STALLS;
-            let negligible = s.err_v <= NEGLIGIBLE * target_v && s.err_g <= NEGLIGIBLE * target_g;
+            let negligible = s.err_v <= (NEGLIGIBLE * target_v).max(opts.abs_floor)
+                && s.err_g <= (NEGLIGIBLE * target_g).max(opts.abs_floor);
             let mid = 0.5 * (s.f0 + s.f1);
             let splittable = s.f0 < mid && mid < s.f1;
             let out_of_budget = rays >= opts.max_rays;
-            if at_noise || negligible || !splittable || s.depth >= opts.max_depth || out_of_budget
-            {
+            if at_noise || negligible || !splittable || s.depth >= opts.max_depth || out_of_budget {
                 converged &= at_noise || negligible;
                 total_v -= s.err_v;
                 total_g -= s.err_g;
@@ -251,8 +251,7 @@ impl<'a, K: Kernel> Polar<'a, K> {
                 }
             }
         }
-        let mut dirs: Vec<(Real, Vector)> =
-            dirs.into_iter().map(|d| (d.y.atan2(d.x), d)).collect();
+        let mut dirs: Vec<(Real, Vector)> = dirs.into_iter().map(|d| (d.y.atan2(d.x), d)).collect();
         dirs.sort_by(|a, b| a.0.total_cmp(&b.0));
         let pi = std::f64::consts::PI;
         let tau = 2.0 * pi;
@@ -337,7 +336,8 @@ impl<'a, K: Kernel> Polar<'a, K> {
             let r = mid + half * t;
             let p = [e[0] * r, e[1] * r];
             let lam = bary.map(|(nx, ny, c, ih)| (c - (nx * p[0] + ny * p[1])) * ih);
-            self.values.add_node(acc, weight * half * w * r, r, e, lam);
+            self.values
+                .add_node(acc, weight * half * w * r, [r, 1.0 - r], e, lam);
         }
     }
 }

@@ -8,7 +8,9 @@
 //! exactly by [`integrals_codegen::parse`]), re-expands it exactly in the Chebyshev basis of the
 //! piece's own interval, derives `C = 1/(2π ∫₀¹ k q dq)` exactly, and rounds each coefficient
 //! (times `C`) to `f64` once. Clenshaw's recurrence then evaluates with an absolute error of a
-//! few ulps of `max |w|` on the piece. Nothing here uses the generated closed forms.
+//! few ulps of `max |w|` on the piece; near the particle (`q → 0`, where `w' → 0`) and near
+//! the support edge (`q → 1`, where `w → 0`) local monomial forms in `q` and `1 − q` keep the
+//! values accurate *relative to themselves*. Nothing here uses the generated closed forms.
 
 use crate::kernel::Kernel;
 use crate::math::Real;
@@ -30,11 +32,15 @@ struct Piece {
     /// For the last piece: below `1 − q = tau`, `w` and `w'` as polynomials in `t = 1 − q`
     /// (monomials, Horner), which keeps *relative* accuracy as `w → 0` at the support edge
     /// (near-tangent caps).
-    edge: Option<Edge>,
+    high: Option<Local>,
+    /// For the first piece: below `q = tau`, `w` and `w'` as polynomials in `q` (the declared
+    /// monomials), which keeps relative accuracy as `w' → 0` at the particle.
+    low: Option<Local>,
 }
 
+/// `w`, `w'` as monomials in a local variable, valid below `tau`.
 #[derive(Debug, Clone, PartialEq)]
-struct Edge {
+struct Local {
     tau: Real,
     w: Vec<Real>,
     dw: Vec<Real>,
@@ -120,32 +126,36 @@ impl Shape {
                 let half = (b - a) * q(1, 2);
                 let w = chebyshev(&compose(k, &mid, &half));
                 let dw = chebyshev(&compose(&k.derivative(), &mid, &half));
-                let edge = (*b == qi(1)).then(|| {
-                    let tau = if (b - a) * q(1, 2) < q(1, 4) {
-                        (b - a) * q(1, 2)
-                    } else {
-                        q(1, 4)
+                // How far the local forms reach: near the support edge, half the piece (there
+                // `w ~ (1 − q)^m` and only powers of `1 − q` keep its relative accuracy; the
+                // condition number of that basis stays ≤ 12 for the built-ins); near the
+                // particle, an eighth (where `w'` is small).
+                let half_piece = (b - a) * q(1, 2);
+                let eighth = if half_piece < q(1, 4) {
+                    &half_piece * q(1, 2)
+                } else {
+                    q(1, 8)
+                };
+                let local = |p: &UPoly, mid: Q, half: Q, tau: &Q| -> Local {
+                    let f = |p: &UPoly| -> Vec<Real> {
+                        compose(p, &mid, &half).coeffs().iter().map(round).collect()
                     };
-                    let one_minus = |p: &UPoly| -> Vec<Real> {
-                        compose(p, &qi(1), &qi(-1))
-                            .coeffs()
-                            .iter()
-                            .map(round)
-                            .collect()
-                    };
-                    Edge {
-                        tau: to_f64(&tau).expect("finite"),
-                        w: one_minus(k),
-                        dw: one_minus(&k.derivative()),
+                    Local {
+                        tau: to_f64(tau).expect("finite"),
+                        w: f(p),
+                        dw: f(&p.derivative()),
                     }
-                });
+                };
+                let high = (*b == qi(1)).then(|| local(k, qi(1), qi(-1), &half_piece));
+                let low = (*a == qi(0)).then(|| local(k, qi(0), qi(1), &eighth));
                 Piece {
                     to: to_f64(b).expect("finite breakpoint"),
                     mid: to_f64(&mid).expect("finite breakpoint"),
                     inv_half: to_f64(&(qi(1) / &half)).expect("finite breakpoint"),
                     w: w.iter().map(round).collect(),
                     dw: dw.iter().map(round).collect(),
-                    edge,
+                    high,
+                    low,
                 }
             })
             .collect();
@@ -176,18 +186,33 @@ impl Shape {
 
     /// `w(q) = C k(q)`, zero for `q ≥ 1`.
     pub fn w(&self, q: Real) -> Real {
-        self.piece(q).map_or(0.0, |p| match &p.edge {
-            Some(e) if 1.0 - q < e.tau => horner(&e.w, 1.0 - q),
-            _ => clenshaw(&p.w, (q - p.mid) * p.inv_half),
-        })
+        self.w_dw(q, 1.0 - q).0
     }
 
     /// `w'(q) = C k'(q)`, zero for `q ≥ 1`.
     pub fn dw(&self, q: Real) -> Real {
-        self.piece(q).map_or(0.0, |p| match &p.edge {
-            Some(e) if 1.0 - q < e.tau => horner(&e.dw, 1.0 - q),
-            _ => clenshaw(&p.dw, (q - p.mid) * p.inv_half),
-        })
+        self.w_dw(q, 1.0 - q).1
+    }
+
+    /// `(w(q), w'(q))` given also `t = 1 − q`, which a caller may know more accurately than
+    /// `1 − q` rounded (it is used near the support edge, where `w ~ t^m`). Zero for `q ≥ 1`
+    /// or `t ≤ 0`.
+    pub fn w_dw(&self, q: Real, t: Real) -> (Real, Real) {
+        if t <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let Some(p) = self.piece(q) else {
+            return (0.0, 0.0);
+        };
+        match (&p.low, &p.high) {
+            (Some(l), _) if q < l.tau => (horner(&l.w, q), horner(&l.dw, q)),
+            // d/dq = −d/dt: the derivative polynomial was composed, not differentiated in t.
+            (_, Some(e)) if t < e.tau => (horner(&e.w, t), horner(&e.dw, t)),
+            _ => {
+                let x = (q - p.mid) * p.inv_half;
+                (clenshaw(&p.w, x), clenshaw(&p.dw, x))
+            }
+        }
     }
 }
 
@@ -222,7 +247,7 @@ mod tests {
         assert!((s.w(0.0) - c).abs() <= 4.0 * f64::EPSILON * c);
         assert!((s.w(0.5) - c * 61.0 / 1024.0).abs() <= 4.0 * f64::EPSILON * c);
         // Near q = 1 the value (1 − q)^8·(…) is tiny and stays accurate relative to itself.
-        for t in [0.2_f64, 1e-3, 1e-6, 1e-9] {
+        for t in [0.45_f64, 0.2, 1e-3, 1e-6, 1e-9] {
             let q = 1.0 - t;
             let t = 1.0 - q;
             let exact = c * t.powi(8) * (1.0 + 8.0 * q + 25.0 * q * q + 32.0 * q * q * q);
@@ -239,6 +264,17 @@ mod tests {
                 (s.dw(q) - exact).abs() < 1e-14 * exact.abs(),
                 "{} vs {exact}",
                 s.dw(q)
+            );
+        }
+        // Near the particle w' → 0 linearly for cubic (k' = −6q + 9q²) and keeps its digits.
+        let s3 = Shape::of::<Cubic>();
+        let c3 = 80.0 / (7.0 * std::f64::consts::PI);
+        for q in [1e-3_f64, 1e-8, 1e-14] {
+            let exact = c3 * (-6.0 * q + 9.0 * q * q);
+            assert!(
+                (s3.dw(q) - exact).abs() < 1e-14 * exact.abs(),
+                "{} vs {exact}",
+                s3.dw(q)
             );
         }
         // cubic: k(1/2) = 1/8 from both pieces.
