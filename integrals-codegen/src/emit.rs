@@ -236,6 +236,46 @@ fn prim_fns(plan: &KernelPlan, prim: Primitive, scalar: &TokenStream) -> TokenSt
     }
 }
 
+/// `fn phi`: the radial antiderivatives `[Φ_M0, Φ_M1, Φ_G0, Φ_G1](ρ)` of a zone, each in Horner
+/// form with `T::c(hi, lo)` coefficients (the integrands of short edge pieces, evaluated by the
+/// runtime's Gauss–Legendre path).
+fn phi_fn(plan: &KernelPlan) -> TokenStream {
+    let body = zone_match(&plan.zones, |z| {
+        let vals = z.phi.iter().map(|p| {
+            let terms: Vec<(u32, TokenStream)> = p
+                .coeffs()
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| !c.is_zero())
+                .map(|(n, c)| (n as u32, coef_t(c, true)))
+                .collect();
+            horner(&quote!(rho), None, &terms)
+        });
+        quote!([#(#vals),*])
+    });
+    quote!(#body)
+}
+
+/// `fn shape`: `[w, w'](q)` in `zone` with `T::c(hi, lo)` coefficients (zero outside).
+fn shape_fn(plan: &KernelPlan) -> TokenStream {
+    let c = &plan.normalization;
+    let arms = plan.pieces.iter().enumerate().map(|(i, p)| {
+        let vals = [p.k.scale(c), p.k.derivative().scale(c)].map(|poly| {
+            let terms: Vec<(u32, TokenStream)> = poly
+                .coeffs()
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| !c.is_zero())
+                .map(|(n, c)| (n as u32, coef_t(c, true)))
+                .collect();
+            horner(&quote!(q), None, &terms)
+        });
+        let i = Literal::usize_unsuffixed(i);
+        quote!(#i => [#(#vals),*])
+    });
+    quote!(match zone { #(#arms,)* _ => [T::from_f64(0.0), T::from_f64(0.0)], })
+}
+
 /// `if q < b₀ { P₀(q) } else if … else { 0.0 }` for `w` or `w'` (coefficients over `π`).
 fn piecewise_fn(plan: &KernelPlan, derivative: bool) -> TokenStream {
     let c = &plan.normalization;
@@ -318,6 +358,8 @@ pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
     let g1_disc = lit(coeff(&plan.g1_disc, false));
     let w = piecewise_fn(plan, false);
     let dw = piecewise_fn(plan, true);
+    let phi = phi_fn(plan);
+    let shape = shape_fn(plan);
     let prims = Primitive::ALL.map(|p| prim_fns(plan, p, &scalar));
     quote! {
         #(#[doc = #doc_lines])*
@@ -353,6 +395,14 @@ pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
             #[inline]
             fn dw(q: #real) -> #real {
                 #dw
+            }
+            #[inline]
+            fn phi<T: #scalar>(zone: usize, rho: T) -> [T; 4] {
+                #phi
+            }
+            #[inline]
+            fn shape<T: #scalar>(zone: usize, q: T) -> [T; 2] {
+                #shape
             }
             #(#prims)*
         }

@@ -24,10 +24,12 @@
 //! R. Winchenbach, A. Kolb, N. Thuerey, "Fully Analytic Higher-Order Boundary Integrals for
 //! Two-Dimensional SPH", §IV (the nine terms of Tab. I are `M0`, `M1`, `G0`, `G1` here).
 
+use crate::dd::DD;
 use crate::geometry::EdgeSituation;
 use crate::kernel::Kernel;
 use crate::math::{Matrix, Real, Vector};
 use crate::scalar::Scalar;
+use std::sync::OnceLock;
 
 /// Which primitives an entry point needs; the others are never computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -205,6 +207,85 @@ struct End<T> {
     rho: T,
 }
 
+/// Number of Gauss–Legendre points on short edge pieces.
+const GAUSS_POINTS: usize = 12;
+
+/// A piece shorter than this fraction of its distance from the particle is integrated by
+/// Gauss–Legendre instead of the closed form. The closed form's two end values are O(1) and
+/// their difference is O(length): on a tiny triangle the three edges then cancel to
+/// O(length²) and a difference of closed forms keeps only ~32 − 2·log₁₀(1/length) digits
+/// even in double-double. On such a piece the integrand is analytic with its nearest
+/// singularities (`s = ±i d`) at least `ρ_min` away, so 12 points converge like
+/// `(4 ρ_min/length)^(−24) < 1e-45`: relatively accurate edge terms, and a triangle result
+/// right to its own size (DESIGN.md §3, tiny triangles and grazing caps).
+const SHORT_PIECE: f64 = 0.05;
+
+/// Gauss–Legendre nodes and weights on [−1, 1] in double-double (Newton on Legendre's
+/// recurrence, computed once).
+pub(crate) fn gauss_legendre_dd() -> &'static [(DD, DD); GAUSS_POINTS] {
+    static NODES: OnceLock<[(DD, DD); GAUSS_POINTS]> = OnceLock::new();
+    NODES.get_or_init(|| {
+        let n = GAUSS_POINTS;
+        std::array::from_fn(|i| {
+            let guess = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+            let mut x = DD::from_f64(guess);
+            let mut dp = DD::ONE;
+            for _ in 0..6 {
+                let (mut p0, mut p1) = (DD::ONE, x);
+                for k in 1..n {
+                    let k = k as f64;
+                    let p2 = (x * p1).mul_f64(2.0 * k + 1.0) - p0.mul_f64(k);
+                    (p0, p1) = (p1, p2.div_f64(k + 1.0));
+                }
+                // P'_n = n (x P_n − P_{n−1}) / (x² − 1)
+                dp = (x * p1 - p0).mul_f64(n as f64) / (x * x - DD::ONE);
+                x = x - p1 / dp;
+            }
+            let w = DD::from_f64(2.0) / ((DD::ONE - x * x) * dp * dp);
+            (x, w)
+        })
+    })
+}
+
+/// Adds `∫ₐᵇ` of the edge integrands of `zone` by Gauss–Legendre (see [`SHORT_PIECE`]).
+fn add_interval_gauss<K: Kernel, T: Scalar>(
+    acc: &mut EdgeSum<T>,
+    terms: Terms,
+    zone: usize,
+    d: T,
+    a: T,
+    b: T,
+) {
+    let half = (b - a) * T::from_f64(0.5);
+    let mid = (a + b) * T::from_f64(0.5);
+    for &(x, w) in gauss_legendre_dd() {
+        let s = mid + half * T::c(x.hi, x.lo);
+        let rho = (d * d + s * s).sqrt();
+        let phi = K::phi(zone, rho);
+        let inv = T::from_f64(1.0) / rho;
+        let weight = half * T::c(w.hi, w.lo);
+        // (d/ρ²)·Y(û)·Φ with û = (d, s)/ρ in the edge frame.
+        let base = weight * d * inv * inv;
+        acc.m0 = acc.m0 + base * phi[0];
+        if terms.m1 {
+            let f = base * inv * phi[1];
+            acc.m1[0] = acc.m1[0] + f * d;
+            acc.m1[1] = acc.m1[1] + f * s;
+        }
+        if terms.g0 {
+            let f = base * inv * phi[2];
+            acc.g0[0] = acc.g0[0] + f * d;
+            acc.g0[1] = acc.g0[1] + f * s;
+        }
+        if terms.g1 {
+            let f = base * inv * inv * phi[3];
+            acc.g1[0] = acc.g1[0] + f * d * d;
+            acc.g1[1] = acc.g1[1] + f * d * s;
+            acc.g1[2] = acc.g1[2] + f * s * s;
+        }
+    }
+}
+
 /// Adds the integral over one sub-interval `[a, b]` of the edge, all in `zone`.
 #[inline]
 fn add_interval<K: Kernel, T: Scalar>(
@@ -215,6 +296,11 @@ fn add_interval<K: Kernel, T: Scalar>(
     a: End<T>,
     b: End<T>,
 ) {
+    let near = if a.rho.lt(b.rho) { a.rho } else { b.rho };
+    if (b.s - a.s).hi() <= SHORT_PIECE * near.hi() {
+        add_interval_gauss::<K, T>(acc, terms, zone, d, a.s, b.s);
+        return;
+    }
     let mut td = TransDiff::new(a.s, b.s, d, a.rho, b.rho);
     acc.m0 = acc.m0 + K::m0_alg(zone, b.s, d, b.rho) - K::m0_alg(zone, a.s, d, a.rho)
         + td.apply(K::m0_trans(zone, d));

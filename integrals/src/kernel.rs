@@ -66,6 +66,10 @@ pub trait Kernel: Copy + Default + core::fmt::Debug + Send + Sync + 'static {
     /// `w'(q) = C·k'(q)` on unit support (zero for `q ≥ 1`).
     fn dw(q: Real) -> Real;
 
+    /// `[w, w'](q)` in `zone` (zero in the outside zone), in any [`Scalar`].
+    fn shape<T: Scalar>(zone: usize, q: T) -> [T; 2];
+    /// `[Φ_M0, Φ_M1, Φ_G0, Φ_G1](ρ)` in `zone` (for the Gauss–Legendre path of short edge pieces).
+    fn phi<T: Scalar>(zone: usize, rho: T) -> [T; 4];
     /// Algebraic part of the `M0` edge antiderivative in `zone`.
     fn m0_alg<T: Scalar>(zone: usize, s: T, d: T, rho: T) -> T;
     /// Transcendental coefficients `[atan, ln]` of the `M0` edge antiderivative in `zone`.

@@ -118,3 +118,36 @@ fn scaled_error_on_well_sized_answers() {
         }
     }
 }
+
+/// Median scaled error ≤ 1e-15 per category and kernel, tiny triangles included (they go
+/// through the small-element rule); degenerate slivers are not there yet.
+#[test]
+fn median_scaled_error_is_at_the_last_digit() {
+    let mut by: BTreeMap<(String, String), (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    for c in load_fixtures() {
+        let r = evaluate(&c).expect("valid");
+        let e = errors(&c, &r);
+        let entry = by
+            .entry((c.category.clone(), c.kernel.info().name.to_string()))
+            .or_default();
+        entry.0.push(e.scaled_v);
+        entry.1.push(e.scaled_g);
+    }
+    for ((cat, k), (mut v, mut g)) in by {
+        if cat == "degenerate" {
+            continue;
+        }
+        v.sort_by(f64::total_cmp);
+        g.sort_by(f64::total_cmp);
+        assert!(
+            v[v.len() / 2] <= 1e-15,
+            "{cat}/{k}: median scaled V {:e}",
+            v[v.len() / 2]
+        );
+        assert!(
+            g[g.len() / 2] <= 1e-15,
+            "{cat}/{k}: median scaled G {:e}",
+            g[g.len() / 2]
+        );
+    }
+}
