@@ -34,6 +34,13 @@ fn quick_two_sum(a: f64, b: f64) -> (f64, f64) {
 #[inline]
 fn split(a: f64) -> (f64, f64) {
     const SPLITTER: f64 = 134_217_729.0; // 2^27 + 1
+    const THRESHOLD: f64 = 6.696_928_794_914_17e299; // 2^996: SPLITTER·a would overflow
+    if a.abs() > THRESHOLD {
+        let a = a * 3.725_290_298_461_914e-9; // 2^-28
+        let t = SPLITTER * a;
+        let hi = t - (t - a);
+        return (hi * 268_435_456.0, (a - hi) * 268_435_456.0);
+    }
     let t = SPLITTER * a;
     let hi = t - (t - a);
     (hi, a - hi)

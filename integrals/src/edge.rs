@@ -351,6 +351,27 @@ fn edge<K: Kernel, T: Scalar>(
     terms: Terms,
 ) -> (EdgeSituation, V2<T>, EdgeSum<T>) {
     let mut acc = EdgeSum::zero();
+    let size = [p[0], p[1], pq[0], pq[1]]
+        .iter()
+        .map(|c| c.hi().abs())
+        .fold(0.0, f64::max);
+    if size == 0.0 || size < 1e-100 {
+        // Both ends within 1e-100 of the particle: the edge term is O(size²) < 1e-190.
+        return (EdgeSituation::Empty, pq, acc);
+    }
+    // Far edges (|u| up to 1e308) are handled in a frame scaled by a power of two σ (exact),
+    // so that d², s² and ρ² cannot overflow. Outside the support the integrand
+    // (d/ρ²)·Y(û)·Φ(1) ds is homogeneous of degree 0 in (d, s), so those pieces are integrated
+    // in the scaled frame; pieces inside the support have both ends within the unit disc and
+    // are integrated in the true frame.
+    let sigma = if size > 1e18 {
+        2f64.powi(-(size.log2().ceil() as i32))
+    } else {
+        1.0
+    };
+    let (sg, inv_sg) = (T::from_f64(sigma), T::from_f64(1.0 / sigma));
+    let p = [p[0] * sg, p[1] * sg];
+    let pq = [pq[0] * sg, pq[1] * sg];
     let len2 = dot(pq, pq);
     if len2.hi() == 0.0 {
         return (EdgeSituation::Empty, pq, acc);
@@ -359,7 +380,7 @@ fn edge<K: Kernel, T: Scalar>(
     let e = [pq[0] / len, pq[1] / len];
     // d = p·ν and s₁ = s₀ + |q − p|: with the edge vector taken from the input coordinates
     // (not from two rounded end points), a tiny edge keeps its length and direction exactly,
-    // and (s, d, ρ) are consistent (ρ² = d² + s²) at both ends.
+    // and (s, d, ρ) are consistent (ρ² = d² + s²) at both ends. All in the scaled frame.
     let d = cross(p, pq) / len;
     let s0 = dot(p, e);
     let s1 = s0 + len;
@@ -373,12 +394,13 @@ fn edge<K: Kernel, T: Scalar>(
     };
     let nb = K::BREAKPOINTS.len();
     let outside = nb;
-    let ad = d.abs();
+    let d_true = d * inv_sg;
+    let ad = d_true.abs();
     if ad.hi() >= 1.0 {
         add_interval::<K, T>(&mut acc, terms, outside, d, start, end);
         return (EdgeSituation::OutsideSupport, e, acc);
     }
-    // Crossing abscissae t_k of the circles ρ = b_k with b_k > |d| (zones k0..).
+    // Crossing abscissae t_k of the circles ρ = b_k with b_k > |d| (zones k0..), true frame.
     let zero = T::from_f64(0.0);
     let mut t = [zero; MAX_ZONES];
     let mut b = [zero; MAX_ZONES];
@@ -390,20 +412,35 @@ fn edge<K: Kernel, T: Scalar>(
             t[k] = ((b[k] - ad) * (b[k] + ad)).sqrt();
         }
     }
-    let zone_of = |s: T| -> usize {
-        let a = s.abs();
+    let zone_of = |s_scaled: T| -> usize {
+        let a = (s_scaled * inv_sg).abs();
         (k0..nb).find(|&k| a.lt(t[k])).unwrap_or(outside)
     };
     let half = T::from_f64(0.5);
+    let piece = |acc: &mut EdgeSum<T>, a: End<T>, c: End<T>| {
+        let zone = zone_of((a.s + c.s) * half);
+        if zone == outside || sigma == 1.0 {
+            add_interval::<K, T>(acc, terms, zone, d, a, c);
+        } else {
+            let unscale = |x: End<T>| End {
+                s: x.s * inv_sg,
+                rho: x.rho * inv_sg,
+            };
+            add_interval::<K, T>(acc, terms, zone, d_true, unscale(a), unscale(c));
+        }
+    };
     // Split points in increasing order: −t_K … −t_k0, t_k0 … t_K, each with ρ = b_k exactly.
     let mut a = start;
     let cuts = (k0..nb)
         .rev()
         .map(|k| End {
-            s: -t[k],
-            rho: b[k],
+            s: -t[k] * sg,
+            rho: b[k] * sg,
         })
-        .chain((k0..nb).map(|k| End { s: t[k], rho: b[k] }));
+        .chain((k0..nb).map(|k| End {
+            s: t[k] * sg,
+            rho: b[k] * sg,
+        }));
     for c in cuts {
         if !a.s.lt(c.s) {
             continue;
@@ -411,10 +448,10 @@ fn edge<K: Kernel, T: Scalar>(
         if !c.s.lt(s1) {
             break;
         }
-        add_interval::<K, T>(&mut acc, terms, zone_of((a.s + c.s) * half), d, a, c);
+        piece(&mut acc, a, c);
         a = c;
     }
-    add_interval::<K, T>(&mut acc, terms, zone_of((a.s + s1) * half), d, a, end);
+    piece(&mut acc, a, end);
     (EdgeSituation::Crossing, e, acc)
 }
 
@@ -427,7 +464,12 @@ pub fn triangle<K: Kernel, T: Scalar>(
     w: &[V2<T>; 3],
     terms: Terms,
 ) -> Primitives<T> {
-    let area2 = cross(w[0], [-w[2][0], -w[2][1]]);
+    let area2 = {
+        // Only the sign matters; scale by a power of two so that the product cannot overflow.
+        let size = w.iter().flatten().map(|c| c.hi().abs()).fold(0.0, f64::max);
+        let k = T::from_f64(2f64.powi(-(size.log2().ceil() as i32)));
+        cross([w[0][0] * k, w[0][1] * k], [-w[2][0] * k, -w[2][1] * k])
+    };
     let mut out = Primitives::<T>::zero();
     for i in 0..3 {
         let (situation, e, acc) = edge::<K, T>(u[i], w[i], terms);

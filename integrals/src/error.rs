@@ -17,7 +17,8 @@ pub enum IntegralError {
         /// The offending value.
         h: f64,
     },
-    /// The normalised coordinates `(v - x)/h` overflow (e.g. `h = 1e-300` with `|v - x| = 1e10`).
+    /// A result is beyond the `f64` range: the normalised coordinates `(v - x)/h` overflow
+    /// (e.g. `h = 1e-300` with `|v - x| = 1e10`), or a gradient (units `1/h`) does.
     Overflow,
 }
 
@@ -32,7 +33,7 @@ impl fmt::Display for IntegralError {
             }
             IntegralError::Overflow => write!(
                 f,
-                "the triangle is too far from the particle relative to h: (v - x)/h overflows"
+                "a result is beyond the f64 range: (v - x)/h or a gradient (units 1/h) overflows"
             ),
         }
     }

@@ -110,6 +110,26 @@ pub(crate) fn normalize(
     if tri.is_degenerate() {
         return Ok(None);
     }
+    // (v − x)/h is invariant under a common power-of-two scale of v, x and h: choose it so
+    // that h is near 1 (or the coordinates as large as they can safely be), keeping the
+    // double-double shift and division away from subnormal numbers.
+    let m = tri
+        .vertices
+        .iter()
+        .flat_map(|v| [v.x.abs(), v.y.abs()])
+        .chain([x.x.abs(), x.y.abs()])
+        .fold(0.0, f64::max);
+    let k_h = -(h.log2().round() as i32);
+    let k = if m > 0.0 {
+        k_h.min(1000 - m.log2().ceil() as i32)
+    } else {
+        k_h
+    };
+    let scale = |c: f64| c * 2f64.powi(k / 2) * 2f64.powi(k - k / 2);
+    let (x, h) = (Point::new(scale(x.x), scale(x.y)), scale(h));
+    let tri = &Triangle {
+        vertices: tri.vertices.map(|v| Point::new(scale(v.x), scale(v.y))),
+    };
     let mut u = [Point::origin(); 3];
     let mut u_dd = [[DD::ZERO; 2]; 3];
     for ((ui, ud), v) in u.iter_mut().zip(u_dd.iter_mut()).zip(&tri.vertices) {
@@ -288,6 +308,21 @@ pub fn value_and_gradient_with<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<ValueGradient, IntegralError> {
+    let r = value_and_gradient_inner::<K>(tri, x, h, precision)?;
+    // Gradients carry 1/h: with h near the bottom of the f64 range they can overflow.
+    if r.gradient.x.is_finite() && r.gradient.y.is_finite() {
+        Ok(r)
+    } else {
+        Err(IntegralError::Overflow)
+    }
+}
+
+fn value_and_gradient_inner<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    precision: Precision,
+) -> Result<ValueGradient, IntegralError> {
     let n = normalize(tri, x, h)?;
     Ok(
         match primitives::<K>(&n, Terms::VALUE_GRADIENT, precision) {
@@ -330,6 +365,22 @@ pub fn integrate_with<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
+    let r = integrate_inner::<K>(tri, x, h, precision)?;
+    let finite = |g: &Vector| g.x.is_finite() && g.y.is_finite();
+    // Gradients carry 1/h: with h near the bottom of the f64 range they can overflow.
+    if r.g.iter().all(finite) && finite(&r.g0) {
+        Ok(r)
+    } else {
+        Err(IntegralError::Overflow)
+    }
+}
+
+fn integrate_inner<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    precision: Precision,
+) -> Result<TriangleIntegrals, IntegralError> {
     let n = normalize(tri, x, h)?;
     if let Some((v, g)) = n.as_ref().and_then(small_element::<K>) {
         let sum = |c: usize| (g[0][c] + g[1][c] + g[2][c]).to_f64() / h;
@@ -343,7 +394,19 @@ pub fn integrate_with<K: Kernel>(
     let (Some(p), Some(n)) = (primitives::<K>(&n, Terms::ALL, precision), n) else {
         return Ok(TriangleIntegrals::zero());
     };
-    let (u, w) = (n.u_dd, n.w_dd);
+    // λᵢ is scale invariant: form αᵢ, βᵢ from vertices scaled by a power of two (exact) so
+    // that cross products cannot overflow, then undo the scale on βᵢ.
+    let size = n
+        .u_dd
+        .iter()
+        .chain(&n.w_dd)
+        .flatten()
+        .map(|c| c.hi.abs())
+        .fold(0.0, f64::max);
+    let k = 2f64.powi(-(size.log2().ceil() as i32));
+    let kd = DD::from_f64(k);
+    let u = n.u_dd.map(|p| p.map(|c| c * kd));
+    let w = n.w_dd.map(|p| p.map(|c| c * kd));
     let cross = |a: V2<DD>, b: V2<DD>| a[0] * b[1] - a[1] * b[0];
     let area2 = cross(w[0], [-w[2][0], -w[2][1]]);
     let mut v = [0.0; 3];
@@ -354,7 +417,7 @@ pub fn integrate_with<K: Kernel>(
         let a = u[(i + 1) % 3];
         let wi = w[(i + 1) % 3];
         let alpha = cross(a, wi) / area2;
-        let beta = [-wi[1] / area2, wi[0] / area2];
+        let beta = [-(wi[1] * kd) / area2, (wi[0] * kd) / area2];
         v[i] = (alpha * p.m0 + beta[0] * p.m1[0] + beta[1] * p.m1[1]).to_f64();
         let [xx, xy, yy] = p.g1;
         let gx = alpha * p.g0[0] + xx * beta[0] + xy * beta[1];

@@ -29,6 +29,7 @@ pub mod kernels;
 pub mod math;
 pub mod quadrature;
 pub mod scalar;
+pub mod special;
 
 pub use error::IntegralError;
 pub use geometry::Triangle;

@@ -28,7 +28,21 @@ impl Triangle {
     /// Whether the three vertices are exactly collinear (or repeated), decided exactly on the
     /// given `f64` coordinates (Shewchuk's adaptive orientation predicate).
     pub fn is_degenerate(&self) -> bool {
-        let [a, b, c] = self.vertices.map(|v| robust::Coord { x: v.x, y: v.y });
+        // Scale by a power of two (exact) so that the predicate's products neither overflow
+        // nor underflow for coordinates anywhere in the f64 range.
+        let size = self
+            .vertices
+            .iter()
+            .flat_map(|v| [v.x.abs(), v.y.abs()])
+            .fold(0.0, f64::max);
+        if size == 0.0 {
+            return true;
+        }
+        let k = 2f64.powi(-(size.log2().ceil() as i32));
+        let [a, b, c] = self.vertices.map(|v| robust::Coord {
+            x: v.x * k,
+            y: v.y * k,
+        });
         robust::orient2d(a, b, c) == 0.0
     }
 }

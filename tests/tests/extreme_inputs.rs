@@ -1,0 +1,190 @@
+//! Property tests over extreme magnitudes (DESIGN.md §3, issue "numerical stability"):
+//! coordinates up to 1e300, `h` from 1e-300 to 1e300, huge and tiny triangles. Never a panic,
+//! never a non-finite output for finite input, invariance under vertex order, continuity as a
+//! vertex crosses the support circle.
+//!
+//! The case count defaults to 20 000 (debug-mode CI); the full run is
+//! `EXTREME_CASES=1000000 cargo test --release -p tests --test extreme_inputs`.
+
+use integrals::kernels::BuiltIn;
+use integrals::{with_builtin, IntegralError, Triangle, TriangleIntegrals};
+use nalgebra::Point2;
+
+/// xorshift64*: a fixed-seed generator, so failures reproduce.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+    }
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.unit()
+    }
+    fn pow10(&mut self, lo: f64, hi: f64) -> f64 {
+        10f64.powf(self.range(lo, hi))
+    }
+}
+
+fn cases() -> usize {
+    std::env::var("EXTREME_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20_000)
+}
+
+struct Case {
+    kernel: BuiltIn,
+    tri: [[f64; 2]; 3],
+    x: [f64; 2],
+    h: f64,
+}
+
+fn case(rng: &mut Rng) -> Case {
+    loop {
+        let c = candidate(rng);
+        if c.tri.iter().flatten().chain(&c.x).all(|v| v.is_finite()) {
+            return c;
+        }
+    }
+}
+
+fn candidate(rng: &mut Rng) -> Case {
+    let kernel = BuiltIn::ALL[(rng.next() % 6) as usize];
+    let h = rng.pow10(-300.0, 300.0);
+    // Particle position: anywhere up to 1e300, but representable relative to h often enough.
+    let xs = if rng.unit() < 0.5 {
+        rng.pow10(-300.0, 300.0)
+    } else {
+        h * rng.pow10(-3.0, 6.0)
+    };
+    let x = [rng.range(-1.0, 1.0) * xs, rng.range(-1.0, 1.0) * xs];
+    // Triangle: a centre near the particle (in units of h), a size from tiny to huge.
+    let centre_r = h * rng.pow10(-16.0, 1.5);
+    let size = h * rng.pow10(-13.0, 9.0);
+    let c = [
+        x[0] + rng.range(-1.0, 1.0) * centre_r,
+        x[1] + rng.range(-1.0, 1.0) * centre_r,
+    ];
+    let mut tri = [[0.0; 2]; 3];
+    for v in &mut tri {
+        *v = [
+            c[0] + rng.range(-1.0, 1.0) * size,
+            c[1] + rng.range(-1.0, 1.0) * size,
+        ];
+    }
+    if rng.unit() < 0.05 {
+        // Slivers and repeated vertices.
+        let t = rng.unit();
+        tri[2] = [
+            tri[0][0] + t * (tri[1][0] - tri[0][0]),
+            tri[0][1] + t * (tri[1][1] - tri[0][1]),
+        ];
+    }
+    Case { kernel, tri, x, h }
+}
+
+fn eval(c: &Case, tri: [[f64; 2]; 3]) -> Result<TriangleIntegrals, IntegralError> {
+    let t = Triangle::from(tri);
+    let x = Point2::new(c.x[0], c.x[1]);
+    with_builtin!(c.kernel, K => integrals::integrate::<K>(&t, x, c.h))
+}
+
+fn finite(r: &TriangleIntegrals) -> bool {
+    let g = r.gradient_weights();
+    r.value_weights().iter().all(|v| v.is_finite())
+        && g.iter().all(|g| g.x.is_finite() && g.y.is_finite())
+        && r.value().is_finite()
+        && r.gradient().x.is_finite()
+        && r.gradient().y.is_finite()
+}
+
+#[test]
+fn never_a_panic_or_a_non_finite_output_and_vertex_order_does_not_matter() {
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let n = cases();
+    let (mut ok, mut overflow) = (0usize, 0usize);
+    for i in 0..n {
+        let c = case(&mut rng);
+        match eval(&c, c.tri) {
+            Ok(r) => {
+                ok += 1;
+                assert!(
+                    finite(&r),
+                    "case {i}: non-finite output for {:?} x={:?} h={}",
+                    c.tri,
+                    c.x,
+                    c.h
+                );
+                // Reversed orientation and a rotation of the vertex list permute the weights.
+                // Slivers (area/diameter² < 1e-8) are only checked for finiteness: their
+                // barycentric weights are known not to be right to the last digit yet.
+                let [a, b, d] = c.tri;
+                let n = |v: [f64; 2]| [(v[0] - c.x[0]) / c.h, (v[1] - c.x[1]) / c.h];
+                let (a, b, d) = (n(a), n(b), n(d));
+                let area = ((b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0])).abs();
+                let diam = [(a, b), (b, d), (d, a)]
+                    .iter()
+                    .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]))
+                    .fold(0.0, f64::max);
+                if area.is_nan() || area < 1e-8 * diam * diam {
+                    continue;
+                }
+                let [a, b, d] = c.tri;
+                for (perm, map) in [([b, d, a], [1, 2, 0]), ([a, d, b], [0, 2, 1])] {
+                    let s = eval(&c, perm).expect("same input, permuted");
+                    let scale_v = r.value().abs().max(1e-300);
+                    for (j, &m) in map.iter().enumerate() {
+                        let dv = (s.value_weights()[j] - r.value_weights()[m]).abs();
+                        // Each evaluation is within the absolute bar (2e-15) and, where the
+                        // answer is not tiny, relatively accurate: slivers are the exception
+                        // (DESIGN.md §3), hence the absolute term.
+                        assert!(
+                            dv <= 1e-13 * scale_v + 4e-15,
+                            "case {i}: V not permutation invariant ({dv:e}) for {:?} x={:?} h={}",
+                            c.tri,
+                            c.x,
+                            c.h
+                        );
+                    }
+                }
+            }
+            Err(IntegralError::Overflow) => overflow += 1,
+            Err(e) => panic!("case {i}: unexpected error {e}"),
+        }
+    }
+    // Overflow is only for (v − x)/h beyond the f64 range; most cases are evaluated.
+    assert!(ok > n * 9 / 10, "{ok} evaluated, {overflow} overflowed");
+}
+
+#[test]
+fn continuous_as_a_vertex_crosses_the_support_circle() {
+    let mut rng = Rng(7);
+    for k in BuiltIn::ALL {
+        for _ in 0..200 {
+            let angle = rng.range(0.0, std::f64::consts::TAU);
+            let dir = [angle.cos(), angle.sin()];
+            let b = [rng.range(-0.8, 0.8), rng.range(-0.8, 0.8)];
+            let c = [rng.range(-0.8, 0.8), rng.range(-0.8, 0.8)];
+            let at = |r: f64| {
+                let tri = Triangle::from([[r * dir[0], r * dir[1]], b, c]);
+                with_builtin!(k, K => integrals::integrate::<K>(&tri, Point2::origin(), 1.0))
+                    .expect("valid")
+            };
+            let (lo, mid, hi) = (at(1.0 - 1e-12), at(1.0), at(1.0 + 1e-12));
+            for (p, q) in [(&lo, &mid), (&mid, &hi)] {
+                // A vertex moved by 1e-12 changes the integrals by O(1e-12 · |∇W| · size).
+                assert!((p.value() - q.value()).abs() < 1e-11);
+                for j in 0..3 {
+                    assert!((p.value_weights()[j] - q.value_weights()[j]).abs() < 1e-11);
+                    assert!((p.gradient_weights()[j] - q.gradient_weights()[j]).norm() < 1e-10);
+                }
+            }
+        }
+    }
+}
