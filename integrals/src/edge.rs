@@ -252,6 +252,7 @@ fn add_interval_gauss<K: Kernel, T: Scalar>(
     acc: &mut EdgeSum<T>,
     terms: Terms,
     zone: usize,
+    psi: bool,
     d: T,
     a: T,
     b: T,
@@ -261,7 +262,15 @@ fn add_interval_gauss<K: Kernel, T: Scalar>(
     for &(x, w) in gauss_legendre_dd() {
         let s = mid + half * T::c(x.hi, x.lo);
         let rho = (d * d + s * s).sqrt();
-        let phi = K::phi(zone, rho);
+        let mut phi = K::phi(zone, rho);
+        if psi {
+            // Φ − Φ(1) = −Ψ: small near the support circle, and computed without cancelling
+            // the large constant part (which is added analytically for the whole triangle).
+            let one = K::phi(K::BREAKPOINTS.len(), rho);
+            for (p, o) in phi.iter_mut().zip(one) {
+                *p = *p - o;
+            }
+        }
         let inv = T::from_f64(1.0) / rho;
         let weight = half * T::c(w.hi, w.lo);
         // (d/ρ²)·Y(û)·Φ with û = (d, s)/ρ in the edge frame.
@@ -288,7 +297,46 @@ fn add_interval_gauss<K: Kernel, T: Scalar>(
 
 /// Adds the integral over one sub-interval `[a, b]` of the edge, all in `zone`.
 #[inline]
+///
+/// With `psi` (see [`triangle`]), the integrand is `(d/ρ²)·Y·(Φ − Φ(1))`: pieces outside the
+/// support contribute nothing, and inside pieces contribute the zone's closed form minus the
+/// outside one.
+#[allow(clippy::too_many_arguments)]
 fn add_interval<K: Kernel, T: Scalar>(
+    acc: &mut EdgeSum<T>,
+    terms: Terms,
+    zone: usize,
+    psi: bool,
+    d: T,
+    a: End<T>,
+    b: End<T>,
+) {
+    let outside = K::BREAKPOINTS.len();
+    if psi && zone == outside {
+        return;
+    }
+    let near = if a.rho.lt(b.rho) { a.rho } else { b.rho };
+    if (b.s - a.s).hi() <= SHORT_PIECE * near.hi() {
+        add_interval_gauss::<K, T>(acc, terms, zone, psi, d, a.s, b.s);
+        return;
+    }
+    add_closed_form::<K, T>(acc, terms, zone, d, a, b);
+    if psi {
+        let mut out = EdgeSum::zero();
+        add_closed_form::<K, T>(&mut out, terms, outside, d, a, b);
+        acc.m0 = acc.m0 - out.m0;
+        for c in 0..2 {
+            acc.m1[c] = acc.m1[c] - out.m1[c];
+            acc.g0[c] = acc.g0[c] - out.g0[c];
+        }
+        for c in 0..3 {
+            acc.g1[c] = acc.g1[c] - out.g1[c];
+        }
+    }
+}
+
+/// The closed form of `zone` over `[a, b]`, added to `acc`.
+fn add_closed_form<K: Kernel, T: Scalar>(
     acc: &mut EdgeSum<T>,
     terms: Terms,
     zone: usize,
@@ -296,11 +344,6 @@ fn add_interval<K: Kernel, T: Scalar>(
     a: End<T>,
     b: End<T>,
 ) {
-    let near = if a.rho.lt(b.rho) { a.rho } else { b.rho };
-    if (b.s - a.s).hi() <= SHORT_PIECE * near.hi() {
-        add_interval_gauss::<K, T>(acc, terms, zone, d, a.s, b.s);
-        return;
-    }
     let mut td = TransDiff::new(a.s, b.s, d, a.rho, b.rho);
     acc.m0 = acc.m0 + K::m0_alg(zone, b.s, d, b.rho) - K::m0_alg(zone, a.s, d, a.rho)
         + td.apply(K::m0_trans(zone, d));
@@ -349,6 +392,7 @@ fn edge<K: Kernel, T: Scalar>(
     p: V2<T>,
     pq: V2<T>,
     terms: Terms,
+    psi: bool,
 ) -> (EdgeSituation, V2<T>, EdgeSum<T>) {
     let mut acc = EdgeSum::zero();
     let size = [p[0], p[1], pq[0], pq[1]]
@@ -397,7 +441,7 @@ fn edge<K: Kernel, T: Scalar>(
     let d_true = d * inv_sg;
     let ad = d_true.abs();
     if ad.hi() >= 1.0 {
-        add_interval::<K, T>(&mut acc, terms, outside, d, start, end);
+        add_interval::<K, T>(&mut acc, terms, outside, psi, d, start, end);
         return (EdgeSituation::OutsideSupport, e, acc);
     }
     // Crossing abscissae t_k of the circles ρ = b_k with b_k > |d| (zones k0..), true frame.
@@ -420,13 +464,13 @@ fn edge<K: Kernel, T: Scalar>(
     let piece = |acc: &mut EdgeSum<T>, a: End<T>, c: End<T>| {
         let zone = zone_of((a.s + c.s) * half);
         if zone == outside || sigma == 1.0 {
-            add_interval::<K, T>(acc, terms, zone, d, a, c);
+            add_interval::<K, T>(acc, terms, zone, psi, d, a, c);
         } else {
             let unscale = |x: End<T>| End {
                 s: x.s * inv_sg,
                 rho: x.rho * inv_sg,
             };
-            add_interval::<K, T>(acc, terms, zone, d_true, unscale(a), unscale(c));
+            add_interval::<K, T>(acc, terms, zone, psi, d_true, unscale(a), unscale(c));
         }
     };
     // Split points in increasing order: −t_K … −t_k0, t_k0 … t_K, each with ρ = b_k exactly.
@@ -470,9 +514,38 @@ pub fn triangle<K: Kernel, T: Scalar>(
         let k = T::from_f64(2f64.powi(-(size.log2().ceil() as i32)));
         cross([w[0][0] * k, w[0][1] * k], [-w[2][0] * k, -w[2][1] * k])
     };
+    // The constant part Φ(1) analytically (DESIGN.md §3, near-tangent caps): when the particle
+    // is strictly inside or outside every edge line, Σ_edges ∫ (d/ρ²) Y ds is the winding
+    // integral of Y — over the whole circle or nothing — so the edges only integrate
+    // Ψ = Φ(1) − Φ, which vanishes outside the support and is small near it. Otherwise
+    // (the particle exactly on an edge line) the plain edge sum is used.
+    // Ψ is small near the circle but close to Φ(1) near the particle, so this form is used
+    // only when the whole triangle is in the outer half of the support or beyond.
+    let mut r_min = f64::INFINITY;
+    let sides = [0, 1, 2].map(|i| {
+        let size = [u[i][0], u[i][1], w[i][0], w[i][1]]
+            .iter()
+            .map(|c| c.hi().abs())
+            .fold(0.0, f64::max);
+        if size == 0.0 {
+            r_min = 0.0;
+            return 0.0;
+        }
+        let kf = 2f64.powi(-(size.log2().ceil() as i32));
+        let (p, q) = (
+            [u[i][0].hi() * kf, u[i][1].hi() * kf],
+            [w[i][0].hi() * kf, w[i][1].hi() * kf],
+        );
+        let t = (-(p[0] * q[0] + p[1] * q[1]) / (q[0] * q[0] + q[1] * q[1])).clamp(0.0, 1.0);
+        r_min = r_min.min((p[0] + t * q[0]).hypot(p[1] + t * q[1]) / kf);
+        let k = T::from_f64(kf);
+        cross([u[i][0] * k, u[i][1] * k], [w[i][0] * k, w[i][1] * k]).hi()
+    });
+    let psi = r_min >= 0.5 && sides.iter().all(|&d| d != 0.0);
+    let inside = sides.iter().all(|&d| d * area2.hi() > 0.0);
     let mut out = Primitives::<T>::zero();
     for i in 0..3 {
-        let (situation, e, acc) = edge::<K, T>(u[i], w[i], terms);
+        let (situation, e, acc) = edge::<K, T>(u[i], w[i], terms, psi);
         if situation == EdgeSituation::Empty {
             continue;
         }
@@ -508,6 +581,14 @@ pub fn triangle<K: Kernel, T: Scalar>(
         out.m1 = out.m1.map(|x| -x);
         out.g0 = out.g0.map(|x| -x);
         out.g1 = out.g1.map(|x| -x);
+    }
+    if psi && inside {
+        // ∫ dθ = 2π, ∫ û dθ = 0, ∫ û⊗û dθ = π I over the whole circle.
+        let one = K::phi(K::BREAKPOINTS.len(), T::from_f64(1.0));
+        let pi = T::c(DD::PI.hi, DD::PI.lo);
+        out.m0 = out.m0 + one[0] * pi * T::from_f64(2.0);
+        out.g1[0] = out.g1[0] + one[3] * pi;
+        out.g1[2] = out.g1[2] + one[3] * pi;
     }
     out
 }
