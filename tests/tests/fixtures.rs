@@ -109,6 +109,12 @@ fn scaled_error_on_well_sized_answers() {
         "scaled",
         "huge",
         "far_coords",
+        "outside",
+        "breakpoint",
+        "origin_on_vertex",
+        "origin_on_edge",
+        "origin_near_edge",
+        "vertex_on_circle",
     ] {
         for ((c, k), (_, e)) in &t {
             if c == cat {
