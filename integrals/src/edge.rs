@@ -348,28 +348,39 @@ fn add_closed_form<K: Kernel, T: Scalar>(
     acc.m0 = acc.m0 + K::m0_alg(zone, b.s, d, b.rho) - K::m0_alg(zone, a.s, d, a.rho)
         + td.apply(K::m0_trans(zone, d));
     if terms.m1 {
-        let fb = K::m1_alg(zone, b.s, d, b.rho);
-        let fa = K::m1_alg(zone, a.s, d, a.rho);
-        let t = K::m1_trans(zone, d);
-        for c in 0..2 {
-            acc.m1[c] = acc.m1[c] + (fb[c] - fa[c]) + td.apply(t[c]);
-        }
+        let (fb, fa) = (
+            K::m1_alg(zone, b.s, d, b.rho),
+            K::m1_alg(zone, a.s, d, a.rho),
+        );
+        accumulate(&mut acc.m1, fb, fa, K::m1_trans(zone, d), &mut td);
     }
     if terms.g0 {
-        let fb = K::g0_alg(zone, b.s, d, b.rho);
-        let fa = K::g0_alg(zone, a.s, d, a.rho);
-        let t = K::g0_trans(zone, d);
-        for c in 0..2 {
-            acc.g0[c] = acc.g0[c] + (fb[c] - fa[c]) + td.apply(t[c]);
-        }
+        let (fb, fa) = (
+            K::g0_alg(zone, b.s, d, b.rho),
+            K::g0_alg(zone, a.s, d, a.rho),
+        );
+        accumulate(&mut acc.g0, fb, fa, K::g0_trans(zone, d), &mut td);
     }
     if terms.g1 {
-        let fb = K::g1_alg(zone, b.s, d, b.rho);
-        let fa = K::g1_alg(zone, a.s, d, a.rho);
-        let t = K::g1_trans(zone, d);
-        for c in 0..3 {
-            acc.g1[c] = acc.g1[c] + (fb[c] - fa[c]) + td.apply(t[c]);
-        }
+        let (fb, fa) = (
+            K::g1_alg(zone, b.s, d, b.rho),
+            K::g1_alg(zone, a.s, d, a.rho),
+        );
+        accumulate(&mut acc.g1, fb, fa, K::g1_trans(zone, d), &mut td);
+    }
+}
+
+/// `acc += F(b) − F(a)` componentwise, with the transcendental parts from `td`.
+#[inline]
+fn accumulate<T: Scalar, const N: usize>(
+    acc: &mut [T; N],
+    fb: [T; N],
+    fa: [T; N],
+    t: [[T; 2]; N],
+    td: &mut TransDiff<T>,
+) {
+    for c in 0..N {
+        acc[c] = acc[c] + (fb[c] - fa[c]) + td.apply(t[c]);
     }
 }
 

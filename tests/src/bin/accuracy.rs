@@ -17,6 +17,22 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
+/// One table row: worst absolute errors, worst and median scaled errors.
+fn row(cat: &str, k: &str, es: &[Errors]) -> String {
+    let max = |f: fn(&Errors) -> f64| es.iter().map(f).fold(0.0, f64::max);
+    let med = |f: fn(&Errors) -> f64| median(es.iter().map(f).collect());
+    format!(
+        "| {cat} | {k} | {} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {:.1e} |\n",
+        es.len(),
+        max(|e| e.abs_v),
+        max(|e| e.abs_g),
+        max(|e| e.scaled_v),
+        med(|e| e.scaled_v),
+        max(|e| e.scaled_g),
+        med(|e| e.scaled_g),
+    )
+}
+
 fn main() -> std::io::Result<()> {
     let out = std::env::args()
         .nth(1)
@@ -56,34 +72,10 @@ fn main() -> std::io::Result<()> {
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
     let mut all: Vec<Errors> = Vec::new();
     for ((cat, k), es) in &by {
-        let max = |f: fn(&Errors) -> f64| es.iter().map(f).fold(0.0, f64::max);
-        let med = |f: fn(&Errors) -> f64| median(es.iter().map(f).collect());
-        let _ = writeln!(
-            md,
-            "| {cat} | {k} | {} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {:.1e} |",
-            es.len(),
-            max(|e| e.abs_v),
-            max(|e| e.abs_g),
-            max(|e| e.scaled_v),
-            med(|e| e.scaled_v),
-            max(|e| e.scaled_g),
-            med(|e| e.scaled_g),
-        );
+        md.push_str(&row(cat, k, es));
         all.extend(es.iter().copied());
     }
-    let max = |f: fn(&Errors) -> f64| all.iter().map(f).fold(0.0, f64::max);
-    let med = |f: fn(&Errors) -> f64| median(all.iter().map(f).collect());
-    let _ = writeln!(
-        md,
-        "| **all** | | {} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {:.1e} | {:.1e} |",
-        all.len(),
-        max(|e| e.abs_v),
-        max(|e| e.abs_g),
-        max(|e| e.scaled_v),
-        med(|e| e.scaled_v),
-        max(|e| e.scaled_g),
-        med(|e| e.scaled_g),
-    );
+    md.push_str(&row("**all**", "", &all));
     if let Some(dir) = std::path::Path::new(&out).parent() {
         std::fs::create_dir_all(dir)?;
     }
