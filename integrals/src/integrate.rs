@@ -107,6 +107,18 @@ pub(crate) fn normalize(
     if !(h.is_finite() && h > 0.0) {
         return Err(IntegralError::BadSupport { h });
     }
+    // Quick reject (a few ns): the triangle's bounding box, in plain f64 with a margin far
+    // above the rounding of (v − x)/h, lies beyond the support square.
+    const MARGIN: f64 = 1.0 + 1e-9;
+    let ux = tri.vertices.map(|v| (v.x - x.x) / h);
+    let uy = tri.vertices.map(|v| (v.y - x.y) / h);
+    if ux.iter().all(|&c| c > MARGIN)
+        || ux.iter().all(|&c| c < -MARGIN)
+        || uy.iter().all(|&c| c > MARGIN)
+        || uy.iter().all(|&c| c < -MARGIN)
+    {
+        return Ok(None);
+    }
     if tri.is_degenerate() {
         return Ok(None);
     }

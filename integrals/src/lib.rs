@@ -28,6 +28,7 @@ mod kernel;
 pub mod kernels;
 pub mod math;
 pub mod quadrature;
+pub mod report;
 pub mod scalar;
 pub mod special;
 

@@ -57,6 +57,27 @@ enum Command {
     },
     /// List the built-in scenes.
     Scenes,
+    /// Run the validation scenes and write the figures of docs/validation.md.
+    Validate {
+        /// Where the figures and results.json / results.md go.
+        #[arg(long, default_value = "docs/validation")]
+        out: PathBuf,
+        /// Where the runs' own outputs go.
+        #[arg(long, default_value = "out/validate")]
+        runs: PathBuf,
+        /// Use the quick resolutions.
+        #[arg(long)]
+        quick: bool,
+        /// Run every corner scene with every boundary model.
+        #[arg(long)]
+        all_models: bool,
+        /// Hide the progress bars.
+        #[arg(long)]
+        no_progress: bool,
+        /// Run only these scenes (comma-separated), e.g. `--only hydrostatic,dam-break`.
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+    },
     /// Check a scene file without running it.
     Check {
         /// Built-in scene name or path.
@@ -105,18 +126,49 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Scenes => {
             for (name, src) in scene::BUILTIN {
-                let desc = scene::Scene::parse(src, name, &Overrides::default())
-                    .map(|s| {
-                        format!(
-                            "{} ({} particles, quick: see --quick)",
-                            s.description,
-                            s.particles.len()
-                        )
-                    })
-                    .unwrap_or_else(|e| format!("(invalid: {e})"));
-                println!("{name:<12} {desc}");
+                let count = |quick| {
+                    let ov = Overrides {
+                        quick,
+                        ..Default::default()
+                    };
+                    scene::Scene::parse(src, name, &ov).map(|s| (s.description, s.particles.len()))
+                };
+                match (count(false), count(true)) {
+                    (Ok((desc, full)), Ok((_, quick))) => {
+                        println!("{name:<12} {desc} ({full} particles; --quick: {quick})")
+                    }
+                    (Err(e), _) | (_, Err(e)) => println!("{name:<12} (invalid: {e})"),
+                }
             }
             ExitCode::SUCCESS
+        }
+        Command::Validate {
+            out,
+            runs,
+            quick,
+            all_models,
+            no_progress,
+            only,
+        } => {
+            let opts = sim::validate::ValidateOptions {
+                out,
+                runs,
+                quick,
+                all_models,
+                progress: !no_progress,
+                only,
+            };
+            match sim::validate::validate(&opts) {
+                Ok(entries) => {
+                    print!("{}", sim::validate::results_table(&entries));
+                    println!("figures and results in {}", opts.out.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
         }
         Command::Check { scene } => match scene::load(&scene, &Overrides::default()) {
             Ok(s) => {

@@ -80,6 +80,14 @@ pub struct Summary {
     pub mean_density_error: f64,
     /// Particle-steps in which a particle was inside a boundary triangle.
     pub penetrations: usize,
+    /// Particle-steps in which the contact condition (no closer than Δx/4 to a wall within a
+    /// step) slowed a particle down.
+    pub contact_corrections: usize,
+    /// Seconds in the density solver, the rebuild (neighbours, boundary integrals, MLS), the
+    /// divergence solver, and the contact condition and position update.
+    pub solver_time_s: [f64; 4],
+    /// Seconds of the rebuild in: sorting, boundary integrals, fluid neighbours, MLS weights.
+    pub rebuild_time_s: [f64; 4],
     /// Average density-solver iterations per step.
     pub mean_density_iterations: f64,
     /// Average divergence-solver iterations per step.
@@ -120,6 +128,30 @@ fn io<T>(path: &Path, r: std::io::Result<T>) -> Result<T, RunError> {
 
 /// Runs a scene with its kernel (the one dispatch from a kernel name to a type).
 pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
+    run_full(scene, opts).map(|(s, _)| s)
+}
+
+/// The particles at the end of a run (for validation).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FinalState {
+    /// Positions.
+    pub x: Vec<crate::geometry::P2>,
+    /// Velocities.
+    pub v: Vec<crate::geometry::V2>,
+    /// Densities.
+    pub rho: Vec<f64>,
+    /// Pressures.
+    pub pressure: Vec<f64>,
+    /// Masses.
+    pub mass: Vec<f64>,
+    /// Distance to the closest wall point (∞ without a wall within `h`).
+    pub wall_dist: Vec<f64>,
+    /// Pressure of each particle averaged over the steps with `t ≥ statistics_from`.
+    pub mean_pressure: Vec<f64>,
+}
+
+/// [`run`], also returning the final particle state.
+pub fn run_full(scene: &Scene, opts: &RunOptions) -> Result<(Summary, FinalState), RunError> {
     match scene.kernel {
         KernelChoice::Wendland2 => run_with::<Wendland2>(scene, opts),
         KernelChoice::Wendland4 => run_with::<Wendland4>(scene, opts),
@@ -235,7 +267,10 @@ struct Stats {
     cap_hits: usize,
 }
 
-fn run_with<K: Kernel>(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
+fn run_with<K: Kernel>(
+    scene: &Scene,
+    opts: &RunOptions,
+) -> Result<(Summary, FinalState), RunError> {
     let started = Instant::now();
     let out = &opts.out_dir;
     io(out, fs::create_dir_all(out))?;
@@ -283,6 +318,7 @@ fn run_with<K: Kernel>(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunE
     };
 
     let mut stats = Stats::default();
+    let mut pressure_sum = vec![0.0; sim.len()];
     let mut fronts: Vec<[f64; 2]> = Vec::new();
     let mut last = Default::default();
     let diag = |sim: &Sim<K>, last: &crate::solver::StepStats| {
@@ -336,6 +372,10 @@ fn run_with<K: Kernel>(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunE
             stats.mean_sum += mean;
             stats.max = stats.max.max(max);
             stats.samples += 1;
+            // Time-averaged pressure per particle (by original index).
+            for ((id, k), r) in sim.id.iter().zip(&sim.kappa).zip(&sim.rho) {
+                pressure_sum[*id as usize] += k * r * r;
+            }
         }
         if sim.time >= t_out - eps {
             let row = diag(&sim, &last);
@@ -377,6 +417,9 @@ fn run_with<K: Kernel>(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunE
         max_density_error: stats.max,
         mean_density_error: stats.mean_sum / stats.samples.max(1) as f64,
         penetrations: sim.penetrations,
+        contact_corrections: sim.contact_corrections,
+        solver_time_s: sim.timing,
+        rebuild_time_s: sim.rebuild_timing,
         mean_density_iterations: stats.density_iterations as f64 / steps,
         mean_divergence_iterations: stats.divergence_iterations as f64 / steps,
         iteration_cap_hits: stats.cap_hits,
@@ -389,6 +432,21 @@ fn run_with<K: Kernel>(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunE
     io(&path, fs::write(&path, json + "\n"))?;
     match failure {
         Some(b) => Err(RunError::BlowUp(b, Box::new(summary))),
-        None => Ok(summary),
+        None => {
+            let state = FinalState {
+                pressure: sim.pressure(),
+                x: sim.x,
+                v: sim.v,
+                rho: sim.rho,
+                mass: sim.mass,
+                wall_dist: sim.wall_dist,
+                mean_pressure: sim
+                    .id
+                    .iter()
+                    .map(|id| pressure_sum[*id as usize] / stats.samples.max(1) as f64)
+                    .collect(),
+            };
+            Ok((summary, state))
+        }
     }
 }

@@ -187,6 +187,8 @@ struct PhysicsFile {
     boundary_model: Spanned<String>,
     #[serde(default = "d_tri")]
     triangle_size: Spanned<f64>,
+    #[serde(default)]
+    exact_integrals: bool,
 }
 
 fn d_tri() -> Spanned<f64> {
@@ -218,7 +220,7 @@ struct SolverFile {
 }
 
 fn d_relax() -> Spanned<f64> {
-    Spanned::new(0..0, 0.5)
+    Spanned::new(0..0, 0.7)
 }
 
 fn d_cfl() -> Spanned<f64> {
@@ -415,6 +417,9 @@ pub struct Scene {
     pub wall_friction: f64,
     /// Boundary pressure model.
     pub model: BoundaryModel,
+    /// Evaluate the boundary integrals in double-double (`integrals::Precision::Exact`) instead
+    /// of plain `f64` (`Fast`, the default).
+    pub exact_integrals: bool,
     /// Solver settings.
     pub solver: SolverParams,
     /// Simulated time to reach.
@@ -897,6 +902,7 @@ impl Scene {
             viscosity,
             wall_friction,
             model,
+            exact_integrals: file.physics.exact_integrals,
             solver: SolverParams {
                 cfl,
                 density_tolerance,

@@ -27,7 +27,7 @@
 
 use std::marker::PhantomData;
 
-use integrals::{Kernel, Triangle};
+use integrals::{Kernel, Precision, Triangle};
 use rayon::prelude::*;
 
 use crate::boundary::{mls_coefficients, BoundaryMesh, MlsTerm};
@@ -39,6 +39,10 @@ use crate::scene::{BoundaryModel, Scene, SolverParams};
 const BLOCK: usize = 256;
 /// `2(d + 2)` in two dimensions (paper eq. 56).
 const LAPLACE: f64 = 8.0;
+/// Relaxation of the pressure updates of particles that see a wall: the wall's pressure
+/// response to a particle's own pressure is invisible to the Jacobi diagonal, and a full step
+/// there oscillates.
+const WALL_RELAXATION: f64 = 0.5;
 /// Minimum number of density-solver iterations (each one pressure update).
 const MIN_DENSITY_ITERATIONS: usize = 1;
 /// The largest existing compression `(ρ − ρ₀)/ρ₀` one step corrects. A larger one (from the
@@ -151,6 +155,8 @@ pub struct Sim<K: Kernel> {
     nu_wall: f64,
     /// Boundary pressure model.
     pub model: BoundaryModel,
+    /// How the boundary integrals are evaluated.
+    pub precision: Precision,
     params: SolverParams,
     /// Velocity scale `√(2 g H)` used to detect a CFL collapse.
     pub v_ref: f64,
@@ -199,6 +205,15 @@ pub struct Sim<K: Kernel> {
     pub steps: usize,
     /// Total penetrations so far (particle-steps inside a boundary triangle).
     pub penetrations: usize,
+    /// Particle-steps in which the contact condition had to slow a particle down.
+    pub contact_corrections: usize,
+    /// Seconds spent in: density solver, rebuild (neighbours, integrals, MLS), divergence
+    /// solver, position update.
+    pub timing: [f64; 4],
+    /// Seconds of the rebuild spent in: sorting, boundary integrals, fluid neighbours, MLS.
+    pub rebuild_timing: [f64; 4],
+    /// Unit vector from each particle to its closest boundary point (zero without a wall).
+    pub wall_dir: Vec<V2>,
     _kernel: PhantomData<K>,
 }
 
@@ -246,6 +261,11 @@ impl<K: Kernel> Sim<K> {
             nu: scene.viscosity,
             nu_wall: scene.wall_friction,
             model: scene.model,
+            precision: if scene.exact_integrals {
+                Precision::Exact
+            } else {
+                Precision::Fast
+            },
             params: scene.solver,
             v_ref,
             x: scene.particles.clone(),
@@ -276,6 +296,10 @@ impl<K: Kernel> Sim<K> {
             time: 0.0,
             steps: 0,
             penetrations: 0,
+            contact_corrections: 0,
+            timing: [0.0; 4],
+            rebuild_timing: [0.0; 4],
+            wall_dir: vec![V2::zeros(); n],
             _kernel: PhantomData,
         };
         sim.rebuild();
@@ -331,10 +355,18 @@ impl<K: Kernel> Sim<K> {
     /// Sorts the particles by cell and recomputes neighbours, boundary contacts, densities,
     /// DFSPH factors and MLS weights for the current positions.
     fn rebuild(&mut self) {
+        let t0 = std::time::Instant::now();
         self.reorder();
+        let t1 = std::time::Instant::now();
         self.boundary_contacts();
+        let t2 = std::time::Instant::now();
         self.fluid_neighbours();
+        let t3 = std::time::Instant::now();
         self.mls_weights();
+        let t4 = std::time::Instant::now();
+        for (k, d) in [t1 - t0, t2 - t1, t3 - t2, t4 - t3].iter().enumerate() {
+            self.rebuild_timing[k] += d.as_secs_f64();
+        }
     }
 
     fn reorder(&mut self) {
@@ -358,6 +390,7 @@ impl<K: Kernel> Sim<K> {
         let h = self.h;
         let rho0 = self.rho0;
         let model = self.model;
+        let precision = self.precision;
         let x = &self.x;
         let tgrid = &self.tgrid;
         let mesh = &self.mesh;
@@ -366,18 +399,20 @@ impl<K: Kernel> Sim<K> {
             .zip(self.gb.par_chunks_mut(BLOCK))
             .zip(self.m0b.par_chunks_mut(BLOCK))
             .zip(self.wall_dist.par_chunks_mut(BLOCK))
+            .zip(self.wall_dir.par_chunks_mut(BLOCK))
             .enumerate()
-            .for_each(|(b, (((bc, gb), m0b), wd))| {
+            .for_each(|(b, ((((bc, gb), m0b), wd), wdir))| {
                 bc.off.clear();
                 bc.tri.clear();
                 bc.g0.clear();
                 bc.closest.clear();
                 bc.gk.clear();
                 let start = b * BLOCK;
-                for (l, ((gb, m0b), wd)) in gb
+                for (l, (((gb, m0b), wd), wdir)) in gb
                     .iter_mut()
                     .zip(m0b.iter_mut())
                     .zip(wd.iter_mut())
+                    .zip(wdir.iter_mut())
                     .enumerate()
                 {
                     bc.off.push(bc.tri.len() as u32);
@@ -385,6 +420,7 @@ impl<K: Kernel> Sim<K> {
                     let mut m0 = 0.0;
                     let mut g0 = V2::zeros();
                     let mut dmin = f64::INFINITY;
+                    let mut dir = V2::zeros();
                     for &t in tgrid.near(xi) {
                         let corners = &mesh.corners[t as usize];
                         let q = geometry::closest_on_triangle(xi, corners);
@@ -392,18 +428,23 @@ impl<K: Kernel> Sim<K> {
                         if d >= h {
                             continue;
                         }
-                        dmin = dmin.min(d);
+                        if d < dmin {
+                            dmin = d;
+                            dir = if d > 0.0 { (q - xi) / d } else { V2::zeros() };
+                        }
                         let tri = Triangle::new(corners[0], corners[1], corners[2]);
                         // Errors only come from non-finite input, which the step checks
                         // catch; such a triangle contributes nothing.
                         let (tm0, tg0, gk) = match model {
                             BoundaryModel::MlsBarycentric => {
-                                match integrals::integrate::<K>(&tri, xi, h) {
+                                match integrals::integrate_with::<K>(&tri, xi, h, precision) {
                                     Ok(r) => (r.value(), r.gradient(), Some(r.gradient_weights())),
                                     Err(_) => continue,
                                 }
                             }
-                            _ => match integrals::value_and_gradient::<K>(&tri, xi, h) {
+                            _ => match integrals::value_and_gradient_with::<K>(
+                                &tri, xi, h, precision,
+                            ) {
                                 Ok(r) => (r.value, r.gradient, None),
                                 Err(_) => continue,
                             },
@@ -422,6 +463,7 @@ impl<K: Kernel> Sim<K> {
                     *gb = g0 * rho0;
                     *m0b = m0;
                     *wd = dmin;
+                    *wdir = dir;
                 }
                 bc.off.push(bc.tri.len() as u32);
             });
@@ -670,10 +712,10 @@ impl<K: Kernel> Sim<K> {
                 for (l, vel) in vel.iter_mut().enumerate() {
                     let i = b * BLOCK + l;
                     let ki = kappa[i];
+                    let r = blk.range(l);
                     let mut a = V2::zeros();
-                    for k in blk.range(l) {
-                        let j = blk.j[k] as usize;
-                        a -= blk.mg[k] * (ki + kappa[j]);
+                    for (&j, mg) in blk.j[r.clone()].iter().zip(&blk.mg[r]) {
+                        a -= mg * (ki + kappa[j as usize]);
                     }
                     match model {
                         BoundaryModel::Mirror => {
@@ -722,9 +764,10 @@ impl<K: Kernel> Sim<K> {
                 for (l, s) in src.iter_mut().enumerate() {
                     let i = b * BLOCK + l;
                     let vi = v[i];
+                    let r = blk.range(l);
                     let mut d = 0.0;
-                    for k in blk.range(l) {
-                        d += (vi - v[blk.j[k] as usize]).dot(&blk.mg[k]);
+                    for (&j, mg) in blk.j[r.clone()].iter().zip(&blk.mg[r]) {
+                        d += (vi - v[j as usize]).dot(mg);
                     }
                     *s = d + gb[i].dot(&vi);
                 }
@@ -749,19 +792,22 @@ impl<K: Kernel> Sim<K> {
                 .zip(self.rho.par_iter())
                 .for_each(|(s, r)| *s = static_error(*r, rho0) + dt * *s);
             let err = residual(&self.src, &self.kappa) / rho0;
-            if std::env::var_os("SIM_DEBUG").is_some() && self.steps % 100 == 50 {
-                let comp: f64 = self.src.iter().map(|s| s.max(0.0)).sum::<f64>() / (self.len() as f64 * rho0);
-                let exp: f64 = self.src.iter().zip(&self.kappa).map(|(s, k)| if *k > 0.0 { (-s).max(0.0) } else { 0.0 }).sum::<f64>() / (self.len() as f64 * rho0);
-                eprintln!("step {} it {it} err {err:.3e} compression {comp:.3e} expansion {exp:.3e}", self.steps);
-            }
             if (it >= MIN_DENSITY_ITERATIONS && err <= tol) || it >= cap {
                 return (it, it >= cap && err > tol);
             }
-            let scale = omega / (dt * dt);
+            let scale = 1.0 / (dt * dt);
+            let (fluid_omega, wall_omega) = (omega, omega.min(WALL_RELAXATION));
             self.kappa
                 .par_iter_mut()
-                .zip(self.src.par_iter().zip(self.alpha.par_iter()))
-                .for_each(|(k, (s, a))| *k = (*k + s * a * scale).max(0.0));
+                .zip(
+                    self.src
+                        .par_iter()
+                        .zip(self.alpha.par_iter().zip(self.m0b.par_iter())),
+                )
+                .for_each(|(k, (s, (a, m0)))| {
+                    let w = if *m0 > 0.0 { wall_omega } else { fluid_omega };
+                    *k = (*k + s * a * scale * w).max(0.0)
+                });
             it += 1;
         }
     }
@@ -792,11 +838,19 @@ impl<K: Kernel> Sim<K> {
             if err <= tol || it >= cap {
                 return (it, it >= cap && err > tol);
             }
-            let scale = omega / dt;
+            let scale = 1.0 / dt;
+            let (fluid_omega, wall_omega) = (omega, omega.min(WALL_RELAXATION));
             self.kappa_v
                 .par_iter_mut()
-                .zip(self.src.par_iter().zip(self.alpha.par_iter()))
-                .for_each(|(k, (s, a))| *k = (*k + s * a * scale).max(0.0));
+                .zip(
+                    self.src
+                        .par_iter()
+                        .zip(self.alpha.par_iter().zip(self.m0b.par_iter())),
+                )
+                .for_each(|(k, (s, (a, m0)))| {
+                    let w = if *m0 > 0.0 { wall_omega } else { fluid_omega };
+                    *k = (*k + s * a * scale * w).max(0.0)
+                });
             it += 1;
         }
     }
@@ -815,6 +869,32 @@ impl<K: Kernel> Sim<K> {
             self.params.max_dt
         };
         (dt, vmax)
+    }
+
+    /// The contact condition: no particle moves closer than a quarter spacing to a wall within
+    /// the step (the part of its velocity towards the closest wall point is reduced). Pressure
+    /// keeps particles away from walls wherever the fluid is at rest density; this catches the
+    /// under-dense ones (spray, a thin front) that pressure cannot hold. Returns how many
+    /// particles it slowed.
+    fn contact_condition(&mut self, dt: f64) -> usize {
+        let d_min = 0.25 * self.dx;
+        self.v
+            .par_iter_mut()
+            .zip(self.wall_dist.par_iter().zip(self.wall_dir.par_iter()))
+            .map(|(v, (d, n))| {
+                if !d.is_finite() || *d == 0.0 {
+                    return 0;
+                }
+                let vn = v.dot(n);
+                let allowed = ((d - d_min) / dt).max(0.0);
+                if vn > allowed {
+                    *v -= n * (vn - allowed);
+                    1
+                } else {
+                    0
+                }
+            })
+            .sum()
     }
 
     /// Moves particles that ended up inside a wall back to the closest surface point (a quarter
@@ -852,11 +932,10 @@ impl<K: Kernel> Sim<K> {
             step: self.steps,
             reason,
         };
+        let finite = |x: f64, y: f64| x.is_finite() && y.is_finite();
         if !vmax.is_finite()
-            || self
-                .x
-                .par_iter()
-                .any(|p| !(p.x.is_finite() && p.y.is_finite()))
+            || self.x.par_iter().any(|p| !finite(p.x, p.y))
+            || self.v.par_iter().any(|v| !finite(v.x, v.y))
         {
             return Err(bad("a position or velocity is NaN or infinite".into()));
         }
@@ -881,15 +960,25 @@ impl<K: Kernel> Sim<K> {
             .zip(acc.par_iter())
             .for_each(|(v, a)| *v += a * dt);
         self.acc = acc;
+        let t0 = std::time::Instant::now();
         let (density_iterations, cap1) = self.solve_density(dt);
+        let t1 = std::time::Instant::now();
+        self.contact_corrections += self.contact_condition(dt);
         self.x
             .par_iter_mut()
             .zip(self.v.par_iter())
             .for_each(|(x, v)| *x += v * dt);
         let penetrations = self.resolve_penetrations();
         self.penetrations += penetrations;
+        let t2 = std::time::Instant::now();
         self.rebuild();
+        let t3 = std::time::Instant::now();
         let (divergence_iterations, cap2) = self.solve_divergence(dt);
+        let t4 = std::time::Instant::now();
+        self.timing[0] += (t1 - t0).as_secs_f64();
+        self.timing[1] += (t3 - t2).as_secs_f64();
+        self.timing[2] += (t4 - t3).as_secs_f64();
+        self.timing[3] += (t2 - t1).as_secs_f64();
         self.time += dt;
         self.steps += 1;
         Ok(StepStats {

@@ -1,6 +1,7 @@
 //! The `integrals` command-line tool.
 
 use clap::{Parser, Subcommand};
+use integrals::jsonl::EvalKernel;
 use integrals::kernels::BuiltIn;
 use std::fs::File;
 use std::io::{self, BufReader, BufWriter, Write};
@@ -35,8 +36,8 @@ enum Command {
     Eval {
         /// Kernel for lines without a "kernel" field (wendland2, wendland4, wendland6, cubic,
         /// quintic, poly6).
-        #[arg(long, value_parser = parse_kernel)]
-        kernel: BuiltIn,
+        #[arg(long, value_parser = EvalKernel::from_name)]
+        kernel: EvalKernel,
         /// Read from this file instead of standard input ("-" is standard input).
         #[arg(long)]
         input: Option<PathBuf>,
@@ -44,6 +45,81 @@ enum Command {
         #[arg(long)]
         output: Option<PathBuf>,
     },
+    /// Time one entry point over a JSON-lines case file (the `eval` input format): parse
+    /// everything first, then loop over all cases, repeat, and print one line
+    /// `entry=<e> cases=<n> ns_per_case=<median> min=<..> max=<..>`. Single-threaded.
+    ///
+    /// Exit status: 0 on success, 2 for bad input (the first bad line is reported) or I/O errors.
+    Bench {
+        /// Kernel for lines without a "kernel" field.
+        #[arg(long, value_parser = parse_kernel)]
+        kernel: BuiltIn,
+        /// The case file ("-" is standard input).
+        #[arg(long)]
+        input: PathBuf,
+        /// Entry point: value (M0), gradient (M0, G0) or full (barycentric set).
+        #[arg(long, default_value = "full", value_parser = parse_entry)]
+        entry: integrals::report::bench::Entry,
+        /// Number of timed repeats (the reported figures are their median, min and max).
+        #[arg(long, default_value_t = 11, value_parser = clap::value_parser!(u32).range(1..))]
+        repeat: u32,
+        /// Closed-form arithmetic: exact (double-double) or fast (f64).
+        #[arg(long, default_value = "exact", value_parser = parse_precision)]
+        precision: integrals::Precision,
+        /// Only the lines whose "category" field is this (e.g. "random" in tests/data).
+        #[arg(long)]
+        category: Option<String>,
+    },
+    /// Measure speed against error of the closed forms and of numerical alternatives on a fixed
+    /// seeded suite; write speed-vs-error.md and speed-vs-error.svg.
+    Report {
+        /// Output directory.
+        #[arg(long, default_value = "docs")]
+        out: PathBuf,
+        /// Fewer cases and repeats, only wendland4 and cubic.
+        #[arg(long)]
+        quick: bool,
+        /// No progress bar.
+        #[arg(long)]
+        no_progress: bool,
+    },
+}
+
+fn parse_entry(name: &str) -> Result<integrals::report::bench::Entry, String> {
+    integrals::report::bench::Entry::from_name(name)
+        .ok_or_else(|| format!("unknown entry \"{name}\" (value, gradient or full)"))
+}
+
+fn parse_precision(name: &str) -> Result<integrals::Precision, String> {
+    match name {
+        "exact" => Ok(integrals::Precision::Exact),
+        "fast" => Ok(integrals::Precision::Fast),
+        _ => Err(format!("unknown precision \"{name}\" (exact or fast)")),
+    }
+}
+
+fn bench(
+    kernel: BuiltIn,
+    input: &PathBuf,
+    entry: integrals::report::bench::Entry,
+    repeat: u32,
+    precision: integrals::Precision,
+    category: Option<&str>,
+) -> Result<String, String> {
+    let text = if input.as_os_str() == "-" {
+        io::read_to_string(io::stdin()).map_err(|e| format!("standard input: {e}"))?
+    } else {
+        std::fs::read_to_string(input).map_err(|e| format!("{}: {e}", input.display()))?
+    };
+    let cases = integrals::report::bench::parse_cases(&text, kernel, category)
+        .map_err(|e| format!("{}: {e}", input.display()))?;
+    let t = integrals::report::bench::run(&cases, entry, precision, repeat as usize)
+        .map_err(|e| format!("{}: {e}", input.display()))?;
+    Ok(integrals::report::bench::format_line(
+        entry,
+        cases.len(),
+        &t,
+    ))
 }
 
 fn parse_kernel(name: &str) -> Result<BuiltIn, String> {
@@ -63,7 +139,7 @@ fn is_stdio(p: &Option<PathBuf>) -> bool {
 }
 
 fn eval(
-    kernel: BuiltIn,
+    kernel: EvalKernel,
     input: &Option<PathBuf>,
     output: &Option<PathBuf>,
 ) -> io::Result<integrals::jsonl::Summary> {
@@ -116,5 +192,54 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Command::Bench {
+            kernel,
+            input,
+            entry,
+            repeat,
+            precision,
+            category,
+        } => match bench(
+            kernel,
+            &input,
+            entry,
+            repeat,
+            precision,
+            category.as_deref(),
+        ) {
+            Ok(line) => {
+                println!("{line}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("integrals bench: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Command::Report {
+            out,
+            quick,
+            no_progress,
+        } => {
+            let opts = integrals::report::Options {
+                out,
+                quick,
+                progress: !no_progress,
+            };
+            match integrals::report::run(&opts) {
+                Ok(rows) => {
+                    eprintln!(
+                        "integrals report: {} measurements written to {}",
+                        rows.len(),
+                        opts.out.join("speed-vs-error.{md,svg}").display()
+                    );
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("integrals report: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
     }
 }

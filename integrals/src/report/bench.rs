@@ -1,0 +1,269 @@
+//! The `integrals bench` engine: parse a JSON-lines case file (the `integrals eval` input
+//! format) completely, then time a tight loop over all cases.
+
+use super::timing::{time_passes, Timing};
+use crate::kernel::Kernel;
+use crate::kernels::BuiltIn;
+use crate::math::{Point, Real};
+use crate::{with_builtin, IntegralError, Precision, Triangle};
+use serde_json::Value;
+use std::hint::black_box;
+use std::time::Duration;
+
+/// Which entry point to time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Entry {
+    /// [`crate::value_with`]: `M0` only.
+    Value,
+    /// [`crate::value_and_gradient_with`]: `M0`, `G0`.
+    Gradient,
+    /// [`crate::integrate_with`]: the full barycentric set.
+    Full,
+}
+
+impl Entry {
+    /// All entry points.
+    pub const ALL: [Entry; 3] = [Entry::Value, Entry::Gradient, Entry::Full];
+
+    /// `"value"`, `"gradient"` or `"full"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Entry::Value => "value",
+            Entry::Gradient => "gradient",
+            Entry::Full => "full",
+        }
+    }
+
+    /// The entry called `name`.
+    pub fn from_name(name: &str) -> Option<Entry> {
+        Entry::ALL.into_iter().find(|e| e.name() == name)
+    }
+}
+
+/// One parsed case.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BenchCase {
+    /// 1-based input line.
+    pub line: usize,
+    /// Kernel (the line's `"kernel"` field, else the run's default).
+    pub kernel: BuiltIn,
+    /// Triangle.
+    pub tri: Triangle,
+    /// Particle.
+    pub x: Point,
+    /// Support radius.
+    pub h: Real,
+}
+
+fn point(v: &Value) -> Option<[Real; 2]> {
+    match v.as_array()?.as_slice() {
+        [a, b] => Some([a.as_f64()?, b.as_f64()?]).filter(|p| p.iter().all(|c| c.is_finite())),
+        _ => None,
+    }
+}
+
+fn parse_line(text: &str, default: BuiltIn) -> Result<(BenchCase, Option<String>), String> {
+    if text.trim().is_empty() {
+        return Err("empty line (expected a JSON object)".into());
+    }
+    let v: Value = serde_json::from_str(text).map_err(|e| format!("not valid JSON: {e}"))?;
+    let obj = v.as_object().ok_or("expected a JSON object")?;
+    match obj.get("id") {
+        Some(Value::String(_)) => {}
+        Some(_) => return Err("field \"id\" must be a string".into()),
+        None => return Err("missing field \"id\"".into()),
+    }
+    let kernel = match obj.get("kernel") {
+        None => default,
+        Some(Value::String(name)) => BuiltIn::from_name(name).ok_or_else(|| {
+            format!(
+                "unknown kernel \"{name}\" (the built-in kernels are {})",
+                BuiltIn::names()
+            )
+        })?,
+        Some(_) => return Err("field \"kernel\" must be a kernel name (a string)".into()),
+    };
+    let x = point(obj.get("x").ok_or("missing field \"x\"")?)
+        .ok_or("field \"x\" must be [x, y] with two finite numbers")?;
+    let h = obj
+        .get("h")
+        .ok_or("missing field \"h\"")?
+        .as_f64()
+        .filter(|h| h.is_finite())
+        .ok_or("field \"h\" must be a finite number")?;
+    if h <= 0.0 {
+        return Err(format!("field \"h\" must be positive, got {h}"));
+    }
+    let tri = match obj.get("tri").ok_or("missing field \"tri\"")?.as_array() {
+        Some(t) if t.len() == 3 => match (point(&t[0]), point(&t[1]), point(&t[2])) {
+            (Some(a), Some(b), Some(c)) => Some([a, b, c]),
+            _ => None,
+        },
+        _ => None,
+    }
+    .ok_or("field \"tri\" must be [[x0, y0], [x1, y1], [x2, y2]] with finite numbers")?;
+    let category = obj
+        .get("category")
+        .and_then(Value::as_str)
+        .map(str::to_string);
+    Ok((
+        BenchCase {
+            line: 0,
+            kernel,
+            tri: Triangle::from(tri),
+            x: Point::new(x[0], x[1]),
+            h,
+        },
+        category,
+    ))
+}
+
+/// Parses every line of `text` (the `integrals eval` input format); lines whose `"category"`
+/// differs from `category` (when given) are skipped. The first bad line is an error
+/// `"line N: …"`; no cases at all is an error too.
+pub fn parse_cases(
+    text: &str,
+    default: BuiltIn,
+    category: Option<&str>,
+) -> Result<Vec<BenchCase>, String> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut out = Vec::new();
+    for (i, line) in text.split_terminator('\n').enumerate() {
+        let line = line.strip_suffix('\r').unwrap_or(line);
+        let (mut case, cat) =
+            parse_line(line, default).map_err(|e| format!("line {}: {e}", i + 1))?;
+        if category.is_some_and(|c| cat.as_deref() != Some(c)) {
+            continue;
+        }
+        case.line = i + 1;
+        out.push(case);
+    }
+    if out.is_empty() {
+        return Err(match category {
+            Some(c) => format!("no cases of category \"{c}\" in the input"),
+            None => "no cases in the input".into(),
+        });
+    }
+    Ok(out)
+}
+
+fn check<K: Kernel>(c: &BenchCase, entry: Entry, p: Precision) -> Result<(), IntegralError> {
+    match entry {
+        Entry::Value => crate::value_with::<K>(&c.tri, c.x, c.h, p).map(drop),
+        Entry::Gradient => crate::value_and_gradient_with::<K>(&c.tri, c.x, c.h, p).map(drop),
+        Entry::Full => crate::integrate_with::<K>(&c.tri, c.x, c.h, p).map(drop),
+    }
+}
+
+/// One loop over `cases` (all of kernel `K`), every result through `black_box`.
+#[inline(never)]
+pub(crate) fn pass<K: Kernel>(cases: &[BenchCase], entry: Entry, p: Precision) {
+    match entry {
+        Entry::Value => {
+            for c in cases {
+                let _ = black_box(crate::value_with::<K>(
+                    black_box(&c.tri),
+                    black_box(c.x),
+                    black_box(c.h),
+                    p,
+                ));
+            }
+        }
+        Entry::Gradient => {
+            for c in cases {
+                let _ = black_box(crate::value_and_gradient_with::<K>(
+                    black_box(&c.tri),
+                    black_box(c.x),
+                    black_box(c.h),
+                    p,
+                ));
+            }
+        }
+        Entry::Full => {
+            for c in cases {
+                let _ = black_box(crate::integrate_with::<K>(
+                    black_box(&c.tri),
+                    black_box(c.x),
+                    black_box(c.h),
+                    p,
+                ));
+            }
+        }
+    }
+}
+
+/// Checks that every case evaluates (the first failure is an error `"line N: …"`), then times
+/// `repeats` loops over all of them. Cases are grouped by kernel (in order of first
+/// appearance) so that each loop is monomorphic.
+pub fn run(
+    cases: &[BenchCase],
+    entry: Entry,
+    precision: Precision,
+    repeats: usize,
+) -> Result<Timing, String> {
+    for c in cases {
+        with_builtin!(c.kernel, K => check::<K>(c, entry, precision))
+            .map_err(|e| format!("line {}: {e}", c.line))?;
+    }
+    let mut groups: Vec<(BuiltIn, Vec<BenchCase>)> = Vec::new();
+    for c in cases {
+        match groups.iter_mut().find(|(k, _)| *k == c.kernel) {
+            Some((_, g)) => g.push(*c),
+            None => groups.push((c.kernel, vec![*c])),
+        }
+    }
+    Ok(time_passes(
+        cases.len(),
+        repeats,
+        Duration::from_millis(20),
+        || {
+            for (k, g) in &groups {
+                with_builtin!(*k, K => pass::<K>(g, entry, precision));
+            }
+        },
+    ))
+}
+
+/// The one output line of `integrals bench`.
+pub fn format_line(entry: Entry, cases: usize, t: &Timing) -> String {
+    format!(
+        "entry={} cases={} ns_per_case={:.1} min={:.1} max={:.1}",
+        entry.name(),
+        cases,
+        t.median,
+        t.min,
+        t.max
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"{"id": "a", "x": [0.2, 0.3], "h": 0.5, "tri": [[0, 0], [1, 0], [0, 1]]}"#;
+
+    #[test]
+    fn parses_and_rejects() {
+        let two = format!("{GOOD}\n{GOOD}\n");
+        assert_eq!(parse_cases(&two, BuiltIn::Cubic, None).unwrap().len(), 2);
+        let e = parse_cases(&format!("{GOOD}\n\n"), BuiltIn::Cubic, None).unwrap_err();
+        assert!(e.starts_with("line 2: empty line"), "{e}");
+        let bad = r#"{"id": "b", "x": [0, 0], "h": -1, "tri": [[0, 0], [1, 0], [0, 1]]}"#;
+        let e = parse_cases(bad, BuiltIn::Cubic, None).unwrap_err();
+        assert!(e.starts_with("line 1: field \"h\" must be positive"), "{e}");
+        assert!(parse_cases("", BuiltIn::Cubic, None).is_err());
+        assert!(parse_cases(GOOD, BuiltIn::Cubic, Some("random")).is_err());
+    }
+
+    #[test]
+    fn times_something() {
+        let cases = parse_cases(GOOD, BuiltIn::Wendland4, None).unwrap();
+        let t = run(&cases, Entry::Full, Precision::Fast, 3).unwrap();
+        assert!(t.min <= t.median && t.median <= t.max && t.min > 0.0);
+        let line = format_line(Entry::Full, 1, &t);
+        assert!(
+            line.starts_with("entry=full cases=1 ns_per_case="),
+            "{line}"
+        );
+    }
+}

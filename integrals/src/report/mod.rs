@@ -1,0 +1,644 @@
+//! Speed against error: the `integrals bench` and `integrals report` engines.
+//!
+//! [`run`] measures, on a fixed seeded suite ([`suite`]) and on the `random` fixtures, the cost
+//! (ns per particle–triangle pair, one thread) and the absolute error against a high-precision
+//! reference of the closed forms (each entry point, both precisions) and of the numerical
+//! alternatives a user would pick instead ([`rules`]: symmetric triangle rules, a collapsed
+//! Gauss rule, boundary particles; [`crate::quadrature`]: polar Gauss with exact clipping,
+//! adaptive quadrature). It writes `speed-vs-error.md` (tables) and `speed-vs-error.svg`
+//! (log-log plot).
+//!
+//! Errors are maxima over components of `|ΔVᵢ|`, `|ΔM0|`, `h|ΔGᵢ|`, `h|ΔG0|` (dimensionless),
+//! restricted to what the entry point returns (`M0` for `value`; `M0`, `h·G0` for `gradient`).
+
+pub mod bench;
+pub mod plot;
+pub mod rules;
+pub mod suite;
+pub mod timing;
+
+use crate::kernel::Kernel;
+use crate::kernels::BuiltIn;
+use crate::math::Real;
+use crate::quadrature::Reference;
+use crate::{with_builtin, Precision, TriangleIntegrals};
+use bench::{BenchCase, Entry};
+use indicatif::{ProgressBar, ProgressStyle};
+use rules::{Particles, TriangleRule};
+use std::fmt::Write as _;
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Duration;
+use suite::Case;
+use timing::{time_passes, Timing};
+
+/// `Vᵢ`, `h·Gᵢ`, `M0`, `h·G0` of one pair (all dimensionless).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Full {
+    /// `Vᵢ`.
+    pub v: [Real; 3],
+    /// `h·Gᵢ`.
+    pub hg: [[Real; 2]; 3],
+    /// `M0`.
+    pub m0: Real,
+    /// `h·G0`.
+    pub hg0: [Real; 2],
+}
+
+impl Full {
+    /// Sets `M0`, `h·G0` to the sums of the weights.
+    fn finish(mut self) -> Self {
+        self.m0 = self.v.iter().sum();
+        self.hg0 = [
+            self.hg.iter().map(|g| g[0]).sum(),
+            self.hg.iter().map(|g| g[1]).sum(),
+        ];
+        self
+    }
+
+    /// From a quadrature result of support `h`.
+    pub fn from_reference(r: &Reference, h: Real) -> Self {
+        Full {
+            v: r.v,
+            hg: r.g.map(|g| [g.x * h, g.y * h]),
+            m0: r.m0,
+            hg0: [r.g0.x * h, r.g0.y * h],
+        }
+    }
+
+    /// From the closed forms of support `h`.
+    pub fn from_integrals(r: &TriangleIntegrals, h: Real) -> Self {
+        let g0 = r.gradient();
+        Full {
+            v: r.value_weights(),
+            hg: r.gradient_weights().map(|g| [g.x * h, g.y * h]),
+            m0: r.value(),
+            hg0: [g0.x * h, g0.y * h],
+        }
+    }
+
+    /// The worst absolute error against `reference` over the components `entry` returns.
+    pub fn error(&self, reference: &Full, entry: Entry) -> Real {
+        let d = |a: Real, b: Real| (a - b).abs();
+        let mut e = d(self.m0, reference.m0);
+        if entry != Entry::Value {
+            e = e
+                .max(d(self.hg0[0], reference.hg0[0]))
+                .max(d(self.hg0[1], reference.hg0[1]));
+        }
+        if entry == Entry::Full {
+            for i in 0..3 {
+                e = e
+                    .max(d(self.v[i], reference.v[i]))
+                    .max(d(self.hg[i][0], reference.hg[i][0]))
+                    .max(d(self.hg[i][1], reference.hg[i][1]));
+            }
+        }
+        // A NaN must not hide as a small error.
+        if e.is_nan() {
+            Real::INFINITY
+        } else {
+            e
+        }
+    }
+}
+
+/// One method compared.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Method {
+    /// The closed forms through one entry point.
+    Analytic(Entry, Precision),
+    /// A rule over the whole triangle.
+    Rule(TriangleRule),
+    /// [`crate::quadrature::polar_gauss`] of this angular order.
+    PolarGauss(usize),
+    /// [`crate::quadrature::integrate`] at this tolerance.
+    Adaptive(Real),
+    /// Boundary particles of spacing `h / n`.
+    Particles(u32),
+}
+
+impl Method {
+    /// The curve this method belongs to in the plot.
+    pub fn family(&self) -> String {
+        match self {
+            Method::Analytic(_, Precision::Exact) => "closed form, Exact".into(),
+            Method::Analytic(_, Precision::Fast) => "closed form, Fast".into(),
+            Method::Rule(r) if r.name.starts_with("Duffy") => "collapsed Gauss n×n".into(),
+            Method::Rule(_) => "symmetric triangle rules".into(),
+            Method::PolarGauss(_) => "polar Gauss, exact clipping".into(),
+            Method::Adaptive(_) => "adaptive polar quadrature".into(),
+            Method::Particles(_) => "boundary particles".into(),
+        }
+    }
+
+    /// Its parameters, for the table.
+    pub fn params(&self) -> String {
+        match self {
+            Method::Analytic(e, p) => format!("{} ({p:?})", e.name()),
+            Method::Rule(r) => r.name.clone(),
+            Method::PolarGauss(n) => format!("order {n}"),
+            Method::Adaptive(t) => format!("tol {t:.0e}"),
+            Method::Particles(n) => format!("Δ = h/{n}"),
+        }
+    }
+
+    /// Which components its error is measured on.
+    pub fn entry(&self) -> Entry {
+        match self {
+            Method::Analytic(e, _) => *e,
+            _ => Entry::Full,
+        }
+    }
+
+    /// The methods of the report, in table order.
+    pub fn all() -> Vec<Method> {
+        let mut m = Vec::new();
+        for p in [Precision::Exact, Precision::Fast] {
+            for e in Entry::ALL {
+                m.push(Method::Analytic(e, p));
+            }
+        }
+        m.push(Method::Rule(TriangleRule::degree1()));
+        m.push(Method::Rule(TriangleRule::degree2()));
+        m.push(Method::Rule(TriangleRule::degree5()));
+        for n in [4, 8, 16] {
+            m.push(Method::Rule(TriangleRule::duffy(n)));
+        }
+        for n in [4, 8, 16, 32] {
+            m.push(Method::PolarGauss(n));
+        }
+        for t in [1e-6, 1e-10, 1e-14] {
+            m.push(Method::Adaptive(t));
+        }
+        for n in [4, 8, 16] {
+            m.push(Method::Particles(n));
+        }
+        m
+    }
+}
+
+/// One measured line of the report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Kernel name.
+    pub kernel: &'static str,
+    /// Case group (`"random"`, `"situations"`, or one situation).
+    pub group: String,
+    /// Plot curve.
+    pub family: String,
+    /// Parameters.
+    pub params: String,
+    /// Number of cases.
+    pub cases: usize,
+    /// Cost.
+    pub timing: Timing,
+    /// Median absolute error.
+    pub median: Real,
+    /// Worst absolute error.
+    pub worst: Real,
+}
+
+/// What [`run`] does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// Output directory.
+    pub out: PathBuf,
+    /// Fewer cases, repeats and kernels (`wendland4`, `cubic`).
+    pub quick: bool,
+    /// Show a progress bar (on standard error).
+    pub progress: bool,
+}
+
+struct Budget {
+    per_situation: usize,
+    repeats: usize,
+    min_sample: Duration,
+}
+
+fn median(v: &mut [Real]) -> Real {
+    v.sort_by(Real::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        Real::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn eval<K: Kernel>(m: &Method, c: &Case, particles: Option<&Particles>) -> Full {
+    let (tri, x, h) = (&c.tri, c.x, c.h);
+    let ok = "suite input is valid";
+    match m {
+        Method::Analytic(Entry::Value, p) => Full {
+            m0: crate::value_with::<K>(tri, x, h, *p).expect(ok),
+            ..Full::default()
+        },
+        Method::Analytic(Entry::Gradient, p) => {
+            let r = crate::value_and_gradient_with::<K>(tri, x, h, *p).expect(ok);
+            Full {
+                m0: r.value,
+                hg0: [r.gradient.x * h, r.gradient.y * h],
+                ..Full::default()
+            }
+        }
+        Method::Analytic(Entry::Full, p) => {
+            Full::from_integrals(&crate::integrate_with::<K>(tri, x, h, *p).expect(ok), h)
+        }
+        Method::Rule(r) => r.apply::<K>(tri, x, h),
+        Method::PolarGauss(n) => Full::from_reference(
+            &crate::quadrature::polar_gauss::<K>(tri, x, h, *n, None).expect(ok),
+            h,
+        ),
+        Method::Adaptive(t) => Full::from_reference(
+            &crate::quadrature::integrate::<K>(tri, x, h, *t).expect(ok),
+            h,
+        ),
+        Method::Particles(_) => particles.expect("sampled").apply::<K>(x, h),
+    }
+}
+
+fn time_method<K: Kernel>(
+    m: &Method,
+    cases: &[Case],
+    particles: &[Particles],
+    b: &Budget,
+) -> Timing {
+    let n = cases.len();
+    let (reps, min) = match m {
+        // Slow methods: fewer repeats, one pass is long enough.
+        Method::Adaptive(_) => (b.repeats.min(3), Duration::ZERO),
+        _ => (b.repeats, b.min_sample),
+    };
+    match m {
+        Method::Analytic(e, p) => {
+            let bc: Vec<BenchCase> = cases
+                .iter()
+                .map(|c| BenchCase {
+                    line: 0,
+                    kernel: BuiltIn::Wendland4,
+                    tri: c.tri,
+                    x: c.x,
+                    h: c.h,
+                })
+                .collect();
+            time_passes(n, reps, min, || bench::pass::<K>(&bc, *e, *p))
+        }
+        Method::Rule(r) => time_passes(n, reps, min, || {
+            for c in cases {
+                black_box(r.apply::<K>(black_box(&c.tri), black_box(c.x), black_box(c.h)));
+            }
+        }),
+        Method::PolarGauss(o) => time_passes(n, reps, min, || {
+            for c in cases {
+                let _ = black_box(crate::quadrature::polar_gauss::<K>(
+                    black_box(&c.tri),
+                    black_box(c.x),
+                    black_box(c.h),
+                    *o,
+                    None,
+                ));
+            }
+        }),
+        Method::Adaptive(t) => time_passes(n, reps, min, || {
+            for c in cases {
+                let _ = black_box(crate::quadrature::integrate::<K>(
+                    black_box(&c.tri),
+                    black_box(c.x),
+                    black_box(c.h),
+                    *t,
+                ));
+            }
+        }),
+        Method::Particles(_) => time_passes(n, reps, min, || {
+            for (c, p) in cases.iter().zip(particles) {
+                black_box(black_box(p).apply::<K>(black_box(c.x), black_box(c.h)));
+            }
+        }),
+    }
+}
+
+fn measure<K: Kernel>(group: &str, m: &Method, cases: &[Case], b: &Budget) -> Row {
+    let particles: Vec<Particles> = match m {
+        Method::Particles(k) => cases
+            .iter()
+            .map(|c| Particles::sample(&c.tri, c.x, c.h, c.h / f64::from(*k)))
+            .collect(),
+        _ => Vec::new(),
+    };
+    let mut errors: Vec<Real> = cases
+        .iter()
+        .enumerate()
+        .map(|(i, c)| eval::<K>(m, c, particles.get(i)).error(&c.reference, m.entry()))
+        .collect();
+    let worst = errors.iter().copied().fold(0.0, Real::max);
+    let med = median(&mut errors);
+    Row {
+        kernel: K::INFO.name,
+        group: group.to_string(),
+        family: m.family(),
+        params: m.params(),
+        cases: cases.len(),
+        timing: time_method::<K>(m, cases, &particles, b),
+        median: med,
+        worst,
+    }
+}
+
+/// The measurements for kernel `K`: all methods on the `random` fixtures and on the generated
+/// suite; the closed forms per situation.
+fn kernel_rows<K: Kernel>(b: &Budget, pb: &ProgressBar) -> Result<Vec<Row>, String> {
+    let name = K::INFO.name;
+    pb.set_message(format!("{name}: references"));
+    let kernel = BuiltIn::from_name(name).expect("built-in");
+    let random = suite::fixtures(&suite::fixture_dir(), "random", kernel)?;
+    let generated = suite::generated::<K>(b.per_situation, 0x5eed_2d5f);
+    let mut groups: Vec<(String, Vec<Case>, bool)> = Vec::new();
+    if !random.is_empty() {
+        groups.push(("random".into(), random, true));
+    }
+    groups.push(("situations".into(), generated.clone(), true));
+    for s in suite::SITUATIONS {
+        let cases = generated
+            .iter()
+            .filter(|c| c.situation == s)
+            .cloned()
+            .collect();
+        groups.push((s.to_string(), cases, false));
+    }
+    let methods = Method::all();
+    let mut rows = Vec::new();
+    for (group, cases, all_methods) in &groups {
+        for m in &methods {
+            if !*all_methods && !matches!(m, Method::Analytic(..)) {
+                continue;
+            }
+            pb.set_message(format!("{name} / {group}: {} {}", m.family(), m.params()));
+            rows.push(measure::<K>(group, m, cases, b));
+            pb.inc(1);
+        }
+    }
+    Ok(rows)
+}
+
+fn steps(has_random: bool) -> u64 {
+    let m = Method::all();
+    let analytic = m
+        .iter()
+        .filter(|m| matches!(m, Method::Analytic(..)))
+        .count();
+    ((1 + usize::from(has_random)) * m.len() + suite::SITUATIONS.len() * analytic) as u64
+}
+
+fn fmt_err(e: Real) -> String {
+    if e == 0.0 {
+        "0".into()
+    } else {
+        format!("{e:.1e}")
+    }
+}
+
+fn fmt_ns(ns: Real) -> String {
+    if ns >= 100.0 {
+        format!("{ns:.0}")
+    } else {
+        format!("{ns:.1}")
+    }
+}
+
+fn find<'a>(rows: &'a [Row], kernel: &str, group: &str, params: &str) -> Option<&'a Row> {
+    rows.iter()
+        .find(|r| r.kernel == kernel && r.group == group && r.params == params)
+}
+
+fn cpu_name() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|s| s.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".into())
+}
+
+/// The Markdown report.
+pub fn markdown(rows: &[Row], kernels: &[BuiltIn], quick: bool) -> String {
+    let mut s = String::new();
+    let cmd = if quick {
+        "cargo run --release -p integrals -- report --quick"
+    } else {
+        "cargo run --release -p integrals -- report"
+    };
+    let _ = writeln!(s, "# Speed against error\n");
+    let _ = writeln!(
+        s,
+        "Generated by `{cmd}` (from the workspace root; writes this file and \
+         [speed-vs-error.svg](speed-vs-error.svg)). Machine: {}, one thread. Do not edit by hand.\n",
+        cpu_name()
+    );
+    let _ = writeln!(
+        s,
+        "Cost: median over repeats of wall-clock ns per (particle, triangle) pair for a loop over \
+         all cases of a group (`black_box` on inputs and results). Error: worst absolute error \
+         over the components the method returns (`Vᵢ`, `M0`, `h·Gᵢ`, `h·G0`, dimensionless; \
+         `M0` only for `value`, `M0` and `h·G0` for `gradient`); median and worst over the cases. \
+         References: the 25-digit fixtures (`tests/data`) for `random`; adaptive polar \
+         quadrature at `tol = 1e-15` for the generated situations (so the adaptive rows there \
+         are compared with a tighter run of themselves). Triangle rules are applied over the \
+         whole triangle, ignoring the support circle; boundary particles sit on the grid \
+         `Δ(ℤ + ½)²` inside the triangle, carry `Δ²` each, and only those in the particle's \
+         support square are summed (their generation and any neighbour search are not timed).\n"
+    );
+    let w4 = BuiltIn::Wendland4.info().name;
+    if let (Some(full), Some(value), Some(outside), Some(r7), Some(p16)) = (
+        find(rows, w4, "random", "full (Exact)"),
+        find(rows, w4, "random", "value (Exact)"),
+        find(rows, w4, "outside", "full (Exact)"),
+        find(rows, w4, "random", "symmetric degree 5 (7 pt)"),
+        find(rows, w4, "random", "order 16"),
+    ) {
+        let _ = writeln!(s, "## Targets (issue 5): `wendland4`, `random` fixtures\n");
+        let _ = writeln!(s, "| target | measured | met |\n| --- | --- | --- |");
+        let yes = |b: bool| if b { "yes" } else { "no" };
+        let mut line = |t: &str, m: String, ok: bool| {
+            let _ = writeln!(s, "| {t} | {m} | {} |", yes(ok));
+        };
+        line(
+            "full set ≤ 150 ns",
+            format!("{} ns", fmt_ns(full.timing.median)),
+            full.timing.median <= 150.0,
+        );
+        line(
+            "value ≤ 50 ns",
+            format!("{} ns", fmt_ns(value.timing.median)),
+            value.timing.median <= 50.0,
+        );
+        line(
+            "outside the support ≤ 5 ns (generated `outside` cases, full set)",
+            format!("{} ns", fmt_ns(outside.timing.median)),
+            outside.timing.median <= 5.0,
+        );
+        let a = full.timing.median / r7.timing.median;
+        line(
+            "full set ≤ 1.5 × 7-point rule",
+            format!(
+                "{a:.1}× ({} vs {} ns; rule median error {})",
+                fmt_ns(full.timing.median),
+                fmt_ns(r7.timing.median),
+                fmt_err(r7.median)
+            ),
+            a <= 1.5,
+        );
+        let b = p16.timing.median / full.timing.median;
+        line(
+            "full set ≥ 50 × faster than polar Gauss 16",
+            format!(
+                "{b:.1}× ({} vs {} ns; polar median error {})",
+                fmt_ns(p16.timing.median),
+                fmt_ns(full.timing.median),
+                fmt_err(p16.median)
+            ),
+            b >= 50.0,
+        );
+        s.push('\n');
+    }
+    for k in kernels {
+        let name = k.info().name;
+        let _ = writeln!(s, "## `{name}`\n");
+        let groups: Vec<&str> = ["random", "situations"]
+            .into_iter()
+            .filter(|g| rows.iter().any(|r| r.kernel == name && r.group == *g))
+            .collect();
+        for g in groups {
+            let n = rows
+                .iter()
+                .find(|r| r.kernel == name && r.group == g)
+                .map_or(0, |r| r.cases);
+            let title = if g == "random" {
+                format!("`random` fixtures ({n} cases)")
+            } else {
+                format!("generated situations, all five mixed ({n} cases)")
+            };
+            let _ = writeln!(s, "### {title}\n");
+            let _ = writeln!(
+                s,
+                "| method | parameters | ns/pair | median error | worst error |\n| --- | --- | ---: | ---: | ---: |"
+            );
+            for r in rows.iter().filter(|r| r.kernel == name && r.group == g) {
+                let _ = writeln!(
+                    s,
+                    "| {} | {} | {} | {} | {} |",
+                    r.family,
+                    r.params,
+                    fmt_ns(r.timing.median),
+                    fmt_err(r.median),
+                    fmt_err(r.worst)
+                );
+            }
+            s.push('\n');
+        }
+        let _ = writeln!(s, "### Closed forms per situation (ns/pair; worst error)\n");
+        let mut header = String::from("| entry |");
+        let mut rule = String::from("| --- |");
+        for sit in suite::SITUATIONS {
+            let _ = write!(header, " {sit} |");
+            rule.push_str(" ---: |");
+        }
+        let _ = writeln!(s, "{header}\n{rule}");
+        for p in [Precision::Exact, Precision::Fast] {
+            for e in Entry::ALL {
+                let params = Method::Analytic(e, p).params();
+                let mut line = format!("| {params} |");
+                for sit in suite::SITUATIONS {
+                    match find(rows, name, sit, &params) {
+                        Some(r) => {
+                            let _ = write!(
+                                line,
+                                " {} ({}) |",
+                                fmt_ns(r.timing.median),
+                                fmt_err(r.worst)
+                            );
+                        }
+                        None => line.push_str(" – |"),
+                    }
+                }
+                let _ = writeln!(s, "{line}");
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// The plot's curves for `kernel` on `group`.
+pub fn curves(rows: &[Row], kernel: &str, group: &str) -> Vec<plot::Curve> {
+    let mut out: Vec<plot::Curve> = Vec::new();
+    for r in rows
+        .iter()
+        .filter(|r| r.kernel == kernel && r.group == group)
+    {
+        let p = (r.timing.median, r.median);
+        match out.iter_mut().find(|(f, _)| *f == r.family) {
+            Some((_, pts)) => pts.push(p),
+            None => out.push((r.family.clone(), vec![p])),
+        }
+    }
+    out
+}
+
+/// Runs the whole report and writes `speed-vs-error.{md,svg}` into `opts.out`. Returns the
+/// rows measured.
+pub fn run(opts: &Options) -> Result<Vec<Row>, String> {
+    let (kernels, budget) = if opts.quick {
+        (
+            vec![BuiltIn::Wendland4, BuiltIn::Cubic],
+            Budget {
+                per_situation: 12,
+                repeats: 5,
+                min_sample: Duration::from_millis(5),
+            },
+        )
+    } else {
+        (
+            BuiltIn::ALL.to_vec(),
+            Budget {
+                per_situation: 40,
+                repeats: 9,
+                min_sample: Duration::from_millis(20),
+            },
+        )
+    };
+    let has_random = suite::fixture_dir().join("cases.jsonl").exists();
+    let pb = if opts.progress {
+        ProgressBar::new(steps(has_random) * kernels.len() as u64)
+    } else {
+        ProgressBar::hidden()
+    };
+    pb.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} [{elapsed_precise}] {wide_msg}")
+            .map_err(|e| e.to_string())?,
+    );
+    let mut rows = Vec::new();
+    for k in &kernels {
+        rows.extend(with_builtin!(*k, K => kernel_rows::<K>(&budget, &pb))?);
+    }
+    pb.finish_and_clear();
+    std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
+    let md = opts.out.join("speed-vs-error.md");
+    std::fs::write(&md, markdown(&rows, &kernels, opts.quick))
+        .map_err(|e| format!("{}: {e}", md.display()))?;
+    let w4 = BuiltIn::Wendland4.info().name;
+    let group = if has_random { "random" } else { "situations" };
+    let title = format!("wendland4, {group} cases: time against median error");
+    plot::write_svg(
+        &opts.out.join("speed-vs-error.svg"),
+        &title,
+        &curves(&rows, w4, group),
+        1e-17,
+    )?;
+    Ok(rows)
+}

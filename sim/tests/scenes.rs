@@ -1,0 +1,172 @@
+//! Scene files: every built-in scene is valid, and bad scenes fail before the run with a clear
+//! message that points at the offending line and column.
+
+use sim::scene::{self, BoundaryModel, KernelChoice, Overrides, Scene};
+
+fn quick() -> Overrides {
+    Overrides {
+        quick: true,
+        ..Default::default()
+    }
+}
+
+const GOOD: &str = r#"
+name = "box"
+[domain]
+min = [-0.1, -0.1]
+max = [1.1, 1.1]
+[fluid]
+spacing = 0.05
+[[fluid.blocks]]
+min = [0.0, 0.0]
+max = [0.5, 0.5]
+[[boundaries]]
+name = "floor"
+polygon = [[-0.1, -0.1], [1.1, -0.1], [1.1, 0.0], [-0.1, 0.0], [-0.1, -0.1]]
+[physics]
+kernel = "wendland4"
+gravity = [0.0, -9.81]
+boundary_model = "mls-contact"
+[run]
+end_time = 0.1
+output_interval = 0.05
+"#;
+
+fn parse(src: &str) -> Result<Scene, scene::SceneError> {
+    Scene::parse(src, "test.toml", &Overrides::default())
+}
+
+/// Replaces the first occurrence of `from` in the good scene.
+fn bad(from: &str, to: &str) -> scene::SceneError {
+    assert!(GOOD.contains(from), "{from}");
+    let src = GOOD.replacen(from, to, 1);
+    parse(&src).expect_err("the scene should be rejected")
+}
+
+/// The 1-based line of the first occurrence of `needle` in `src`.
+fn line_of(src: &str, needle: &str) -> usize {
+    src.lines()
+        .position(|l| l.contains(needle))
+        .expect("needle")
+        + 1
+}
+
+#[test]
+fn every_builtin_scene_is_valid_at_quick_resolution() {
+    for (name, _) in scene::BUILTIN {
+        for model in BoundaryModel::ALL {
+            let ov = Overrides {
+                model: Some(model),
+                ..quick()
+            };
+            let s = scene::load(name, &ov).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert!(!s.particles.is_empty() && !s.triangles.is_empty(), "{name}");
+            assert_eq!(s.model, model);
+        }
+    }
+}
+
+#[test]
+fn the_good_scene_parses() {
+    let s = parse(GOOD).unwrap();
+    assert_eq!(s.name, "box");
+    assert_eq!(s.kernel, KernelChoice::Wendland4);
+    assert_eq!(s.particles.len(), 100);
+    // The floor, refined to triangles of about one spacing.
+    let area: f64 = s
+        .triangles
+        .iter()
+        .map(|t| sim::geometry::orient(t.vertices[0], t.vertices[1], t.vertices[2]) / 2.0)
+        .sum();
+    assert!((area - 0.12).abs() < 1e-12, "{area}");
+}
+
+#[test]
+fn toml_syntax_errors_give_line_and_column() {
+    let e = bad("spacing = 0.05", "spacing = = 0.05");
+    let line = line_of(GOOD, "spacing = 0.05");
+    assert_eq!(e.location.map(|l| l.0), Some(line), "{e}");
+    assert!(e.message.contains(&format!("line {line}")), "{e}");
+}
+
+#[test]
+fn wrong_types_and_unknown_fields_give_line_and_column() {
+    let e = bad("spacing = 0.05", "spacing = \"fine\"");
+    assert_eq!(
+        e.location.map(|l| l.0),
+        Some(line_of(GOOD, "spacing = 0.05")),
+        "{e}"
+    );
+    let e = bad("spacing = 0.05", "spacing = 0.05\nspaceing = 0.01");
+    assert!(e.message.contains("spaceing"), "{e}");
+    assert!(e.location.is_some(), "{e}");
+}
+
+#[test]
+fn non_positive_spacing_is_rejected() {
+    for v in ["0.0", "-0.05"] {
+        let e = bad("spacing = 0.05", &format!("spacing = {v}"));
+        assert!(
+            e.message
+                .contains("fluid.spacing must be a positive number"),
+            "{e}"
+        );
+        let line = line_of(GOOD, "spacing = 0.05");
+        assert_eq!(e.location, Some((line, 11)), "{e}");
+    }
+}
+
+#[test]
+fn unknown_kernel_lists_the_builtin_ones() {
+    let e = bad("\"wendland4\"", "\"wendland3\"");
+    assert!(e.message.contains("unknown kernel `wendland3`"), "{e}");
+    for k in KernelChoice::ALL {
+        assert!(e.message.contains(k.name()), "{e}");
+    }
+    assert_eq!(e.location.map(|l| l.0), Some(line_of(GOOD, "kernel =")));
+}
+
+#[test]
+fn unknown_boundary_model_is_rejected() {
+    let e = bad("\"mls-contact\"", "\"mls\"");
+    assert!(e.message.contains("unknown boundary model `mls`"), "{e}");
+    assert!(e.message.contains("mls-barycentric"), "{e}");
+}
+
+#[test]
+fn unclosed_polygon_is_rejected() {
+    let e = bad(", [-0.1, -0.1]]", "]");
+    assert!(e.message.contains("is not closed"), "{e}");
+    assert_eq!(e.location.map(|l| l.0), Some(line_of(GOOD, "polygon =")));
+}
+
+#[test]
+fn self_intersecting_polygon_is_rejected() {
+    let e = bad(
+        "[[-0.1, -0.1], [1.1, -0.1], [1.1, 0.0], [-0.1, 0.0], [-0.1, -0.1]]",
+        "[[-0.1, -0.1], [1.1, 0.0], [1.1, -0.1], [-0.1, 0.0], [-0.1, -0.1]]",
+    );
+    assert!(e.message.contains("intersects itself"), "{e}");
+}
+
+#[test]
+fn fluid_overlapping_a_wall_is_rejected() {
+    let e = bad("min = [0.0, 0.0]", "min = [0.0, -0.05]");
+    assert!(e.message.contains("overlaps the wall `floor`"), "{e}");
+    assert_eq!(
+        e.location.map(|l| l.0),
+        Some(line_of(GOOD, "min = [0.0, 0.0]"))
+    );
+}
+
+#[test]
+fn fluid_outside_the_domain_is_rejected() {
+    let e = bad("max = [0.5, 0.5]", "max = [0.5, 1.5]");
+    assert!(e.message.contains("outside the domain"), "{e}");
+}
+
+#[test]
+fn missing_file_names_the_builtin_scenes() {
+    let e = scene::load("no-such-scene", &Overrides::default()).unwrap_err();
+    assert!(e.message.contains("dam-break"), "{e}");
+}
