@@ -496,7 +496,11 @@ pub(crate) mod tests {
         };
         (0..n)
             .map(|_| {
-                let h = if rnd() < 0.5 { 6.0 * rnd() } else { 38.0 * rnd() };
+                let h = if rnd() < 0.5 {
+                    6.0 * rnd()
+                } else {
+                    38.0 * rnd()
+                };
                 let a = if rnd() < 0.2 {
                     10f64.powf(-12.0 * rnd())
                 } else {
@@ -513,7 +517,13 @@ pub(crate) mod tests {
         for (h, a) in random_points(300, 7) {
             check(h, a, &mut worst);
         }
-        assert!(worst.0 < 1e-16, "worst {:e} at h={} a={}", worst.0, worst.1, worst.2);
+        assert!(
+            worst.0 < 1e-16,
+            "worst {:e} at h={} a={}",
+            worst.0,
+            worst.1,
+            worst.2
+        );
     }
 
     /// The long version (`cargo test --release -- --ignored`): 20000 random points. Measured:
