@@ -1,7 +1,6 @@
 //! The `integrals` command-line tool.
 
 use clap::{Parser, Subcommand};
-use integrals::jsonl::EvalKernel;
 use integrals::kernels::BuiltIn;
 use std::fs::File;
 use std::io::{self, BufReader, BufWriter, Write};
@@ -36,8 +35,8 @@ enum Command {
     Eval {
         /// Kernel for lines without a "kernel" field (wendland2, wendland4, wendland6, cubic,
         /// quintic, poly6).
-        #[arg(long, value_parser = EvalKernel::from_name)]
-        kernel: EvalKernel,
+        #[arg(long, value_parser = parse_kernel)]
+        kernel: BuiltIn,
         /// Read from this file instead of standard input ("-" is standard input).
         #[arg(long)]
         input: Option<PathBuf>,
@@ -139,7 +138,7 @@ fn is_stdio(p: &Option<PathBuf>) -> bool {
 }
 
 fn eval(
-    kernel: EvalKernel,
+    kernel: BuiltIn,
     input: &Option<PathBuf>,
     output: &Option<PathBuf>,
 ) -> io::Result<integrals::jsonl::Summary> {
