@@ -612,6 +612,16 @@ fn emitted_rationals(plan: &KernelPlan) -> Emitted {
                 pairs.extend(comp.anti.log.values().cloned());
             }
         }
+        // `phi`: the radial antiderivatives Φ of each zone (Gauss path of short pieces).
+        for phi in &zone.phi {
+            pairs.extend(phi.coeffs().iter().cloned());
+        }
+    }
+    // `shape`: w = C k and w' = C k' per piece, as double-double pairs.
+    for p in &plan.pieces {
+        let w = p.k.scale(&plan.normalization);
+        pairs.extend(w.coeffs().iter().cloned());
+        pairs.extend(d_dq(&w).coeffs().iter().cloned());
     }
     let mut over_pi = vec![plan.normalization.clone()];
     over_pi.extend(plan.phi_one.iter().cloned());
