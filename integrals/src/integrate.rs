@@ -55,6 +55,11 @@ impl TriangleIntegrals {
         self.g[0] * a[0] + self.g[1] * a[1] + self.g[2] * a[2]
     }
 
+    /// From its parts (for kernels outside the [`Kernel`] trait, such as the Gaussian).
+    pub(crate) fn from_parts(v: [Real; 3], g: [Vector; 3], m0: Real, g0: Vector) -> Self {
+        TriangleIntegrals { v, g, m0, g0 }
+    }
+
     fn zero() -> Self {
         TriangleIntegrals {
             v: [0.0; 3],

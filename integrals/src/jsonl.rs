@@ -6,7 +6,9 @@
 //! {"id": "a1", "x": [x, y], "h": h, "tri": [[x0, y0], [x1, y1], [x2, y2]]}
 //! ```
 //! - `id` (string), `x`, `h`, `tri` are required; `"kernel": "<name>"` (a built-in name, see
-//!   [`BuiltIn`]) optionally overrides the run's default kernel; any other field is ignored.
+//!   [`BuiltIn`], or `gaussian:C` for the [`Gaussian`] with width parameter `C`, a finite
+//!   number `> 0`, e.g. `gaussian:2.5`; see [`EvalKernel`]) optionally overrides the run's
+//!   default kernel; any other field is ignored.
 //! - Every number must be finite (JSON has no NaN or infinity; a literal such as `1e999`, which
 //!   does not fit an `f64`, is rejected as out of range) and `h` must be positive.
 //! - Lines end with `\n` (a `\r` before it is dropped). A final line without `\n` counts.
@@ -25,12 +27,94 @@
 //! **Empty and blank lines are errors** too (`"line N: empty line"`): nothing is silently
 //! dropped, so output line `N` always answers input line `N`.
 
-use crate::kernels::BuiltIn;
+use crate::kernels::{BuiltIn, Gaussian};
 use crate::math::Point;
 use crate::{with_builtin, Triangle};
 use serde::Serialize;
 use serde_json::{Map, Value};
 use std::io::{self, BufRead, Write};
+
+/// A kernel chosen by name: one of the compact built-ins, or the Gaussian with its parameter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EvalKernel {
+    /// A built-in compact kernel (`wendland4`, …).
+    Compact(BuiltIn),
+    /// The Gaussian `gaussian:C`.
+    Gaussian(Gaussian),
+}
+
+impl From<BuiltIn> for EvalKernel {
+    fn from(k: BuiltIn) -> Self {
+        EvalKernel::Compact(k)
+    }
+}
+
+impl From<Gaussian> for EvalKernel {
+    fn from(g: Gaussian) -> Self {
+        EvalKernel::Gaussian(g)
+    }
+}
+
+impl EvalKernel {
+    /// The kernel called `name`: a built-in name, or `gaussian:C` with `C` a finite number
+    /// `> 0` (`gaussian:2.5`). The error is a message for the user.
+    ///
+    /// # Example
+    /// ```
+    /// use integrals::jsonl::EvalKernel;
+    /// use integrals::kernels::{BuiltIn, Gaussian};
+    /// assert_eq!(EvalKernel::from_name("cubic"), Ok(EvalKernel::Compact(BuiltIn::Cubic)));
+    /// assert_eq!(EvalKernel::from_name("gaussian:2.5"), Ok(EvalKernel::Gaussian(Gaussian { c: 2.5 })));
+    /// assert!(EvalKernel::from_name("gaussian:0").is_err());
+    /// ```
+    pub fn from_name(name: &str) -> Result<EvalKernel, String> {
+        if let Some(k) = BuiltIn::from_name(name) {
+            return Ok(EvalKernel::Compact(k));
+        }
+        let Some(param) = name.strip_prefix("gaussian:") else {
+            return Err(format!(
+                "unknown kernel \"{name}\" (the built-in kernels are {})",
+                EvalKernel::names()
+            ));
+        };
+        match param.trim().parse::<f64>() {
+            Ok(c) if c.is_finite() && c > 0.0 => Ok(EvalKernel::Gaussian(Gaussian { c })),
+            _ => Err(format!(
+                "kernel \"{name}\": the Gaussian's width parameter C in gaussian:C must be a \
+                 finite number > 0 (e.g. gaussian:2.5), got \"{param}\""
+            )),
+        }
+    }
+
+    /// All kernel names, comma-separated (for error messages and help).
+    pub fn names() -> String {
+        format!(
+            "{}, gaussian:C (C > 0, e.g. gaussian:2.5)",
+            BuiltIn::names()
+        )
+    }
+
+    /// The name that [`EvalKernel::from_name`] maps back to this kernel.
+    pub fn name(&self) -> String {
+        match self {
+            EvalKernel::Compact(k) => k.info().name.to_string(),
+            EvalKernel::Gaussian(g) => g.name(),
+        }
+    }
+
+    /// [`crate::integrate`] (or [`Gaussian::integrate`]) with this kernel.
+    pub fn integrate(
+        &self,
+        tri: &Triangle,
+        x: Point,
+        h: f64,
+    ) -> Result<crate::TriangleIntegrals, crate::IntegralError> {
+        match self {
+            EvalKernel::Compact(k) => with_builtin!(*k, K => crate::integrate::<K>(tri, x, h)),
+            EvalKernel::Gaussian(g) => g.integrate(tri, x, h),
+        }
+    }
+}
 
 /// What a run did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -84,8 +168,9 @@ struct Failure<'a> {
 pub fn run<R: BufRead, W: Write>(
     mut input: R,
     mut output: W,
-    kernel: BuiltIn,
+    kernel: impl Into<EvalKernel>,
 ) -> io::Result<Summary> {
+    let kernel = kernel.into();
     let mut summary = Summary::default();
     let mut buf = Vec::new();
     loop {
@@ -120,9 +205,9 @@ pub fn run<R: BufRead, W: Write>(
 
 /// Evaluates one input line (without its newline); `number` is its 1-based line number, used
 /// in error messages.
-pub fn eval_line(bytes: &[u8], number: usize, kernel: BuiltIn) -> Answer {
+pub fn eval_line(bytes: &[u8], number: usize, kernel: impl Into<EvalKernel>) -> Answer {
     let mut id = Value::Null;
-    match eval_inner(bytes, kernel, &mut id) {
+    match eval_inner(bytes, kernel.into(), &mut id) {
         Ok(line) => Answer {
             line,
             failed: false,
@@ -191,7 +276,7 @@ fn json_error(e: &serde_json::Error) -> String {
     }
 }
 
-fn eval_inner(bytes: &[u8], default: BuiltIn, id_out: &mut Value) -> Result<String, String> {
+fn eval_inner(bytes: &[u8], default: EvalKernel, id_out: &mut Value) -> Result<String, String> {
     let text = std::str::from_utf8(bytes).map_err(|e| format!("not valid UTF-8 ({e})"))?;
     if text.trim().is_empty() {
         return Err("empty line (expected a JSON object)".to_string());
@@ -211,12 +296,7 @@ fn eval_inner(bytes: &[u8], default: BuiltIn, id_out: &mut Value) -> Result<Stri
     };
     let kernel = match obj.get("kernel") {
         None => default,
-        Some(Value::String(name)) => BuiltIn::from_name(name).ok_or_else(|| {
-            format!(
-                "unknown kernel \"{name}\" (the built-in kernels are {})",
-                BuiltIn::names()
-            )
-        })?,
+        Some(Value::String(name)) => EvalKernel::from_name(name)?,
         Some(v) => {
             return Err(format!(
                 "field \"kernel\" must be a kernel name (a string), got {}",
@@ -254,8 +334,7 @@ fn eval_inner(bytes: &[u8], default: BuiltIn, id_out: &mut Value) -> Result<Stri
 
     let tri = Triangle::from(tri);
     let x = Point::new(x[0], x[1]);
-    let r =
-        with_builtin!(kernel, K => crate::integrate::<K>(&tri, x, h)).map_err(|e| e.to_string())?;
+    let r = kernel.integrate(&tri, x, h).map_err(|e| e.to_string())?;
     let (v, g, m0, g0) = (
         r.value_weights(),
         r.gradient_weights(),
@@ -367,5 +446,57 @@ mod tests {
         );
         assert!(err(7).starts_with("line 8: not valid JSON"), "{}", err(7));
         assert!(out[8].get("error").is_none());
+    }
+
+    #[test]
+    fn gaussian_kernel_by_name() {
+        let g = crate::kernels::Gaussian { c: 2.5 };
+        let line = r#"{"id": "g", "kernel": "gaussian:2.5", "x": [0.2, 0.3], "h": 0.5, "tri": [[0, 0], [1, 0], [0, 1]]}"#;
+        let (out, s) = run_str(line);
+        assert!(s.success(), "{:?}", out[0]);
+        let tri = Triangle::from([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+        let r = g.integrate(&tri, Point::new(0.2, 0.3), 0.5).unwrap();
+        assert_eq!(out[0]["M0"].as_f64().unwrap(), r.value());
+        assert_eq!(
+            out[0]["G"][2][1].as_f64().unwrap(),
+            r.gradient_weights()[2].y
+        );
+        // As the run's default kernel too.
+        let mut buf = Vec::new();
+        let plain = r#"{"id": "g", "x": [0.2, 0.3], "h": 0.5, "tri": [[0, 0], [1, 0], [0, 1]]}"#;
+        run(plain.as_bytes(), &mut buf, g).unwrap();
+        let v: Value = serde_json::from_slice(&buf).unwrap();
+        assert_eq!(v["M0"].as_f64().unwrap(), r.value());
+        assert_eq!(
+            EvalKernel::from_name(&g.name()),
+            Ok(EvalKernel::Gaussian(g))
+        );
+    }
+
+    #[test]
+    fn bad_gaussian_parameters_are_line_errors() {
+        let mut input = String::new();
+        for c in ["0", "-1", "inf", "NaN", "abc", "", "1e999"] {
+            input += &format!(
+                r#"{{"id": "{c}", "kernel": "gaussian:{c}", "x": [0, 0], "h": 1, "tri": [[0, 0], [1, 0], [0, 1]]}}"#
+            );
+            input += "\n";
+        }
+        input += r#"{"id": "plain", "kernel": "gaussian", "x": [0, 0], "h": 1, "tri": [[0, 0], [1, 0], [0, 1]]}"#;
+        let (out, s) = run_str(&input);
+        assert_eq!(s.failures, 8);
+        for (n, o) in out.iter().take(7).enumerate() {
+            let e = o["error"].as_str().unwrap();
+            assert!(
+                e.starts_with(&format!("line {}: kernel \"gaussian:", n + 1)),
+                "{e}"
+            );
+            assert!(e.contains("must be a finite number > 0"), "{e}");
+        }
+        let e = out[7]["error"].as_str().unwrap();
+        assert!(
+            e.contains("unknown kernel \"gaussian\"") && e.contains("gaussian:C"),
+            "{e}"
+        );
     }
 }

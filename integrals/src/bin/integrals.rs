@@ -1,6 +1,7 @@
 //! The `integrals` command-line tool.
 
 use clap::{Parser, Subcommand};
+use integrals::jsonl::EvalKernel;
 use integrals::kernels::BuiltIn;
 use std::fs::File;
 use std::io::{self, BufReader, BufWriter, Write};
@@ -34,9 +35,9 @@ enum Command {
     /// every line was evaluated, 1 if any line failed, 2 for usage or I/O errors.
     Eval {
         /// Kernel for lines without a "kernel" field (wendland2, wendland4, wendland6, cubic,
-        /// quintic, poly6).
-        #[arg(long, value_parser = parse_kernel)]
-        kernel: BuiltIn,
+        /// quintic, poly6, or gaussian:C with C > 0, e.g. gaussian:2.5).
+        #[arg(long, value_parser = EvalKernel::from_name)]
+        kernel: EvalKernel,
         /// Read from this file instead of standard input ("-" is standard input).
         #[arg(long)]
         input: Option<PathBuf>,
@@ -138,7 +139,7 @@ fn is_stdio(p: &Option<PathBuf>) -> bool {
 }
 
 fn eval(
-    kernel: BuiltIn,
+    kernel: EvalKernel,
     input: &Option<PathBuf>,
     output: &Option<PathBuf>,
 ) -> io::Result<integrals::jsonl::Summary> {

@@ -5,6 +5,8 @@
 //! command-line name is `wendland2`).
 
 mod cubic_spline;
+pub mod gaussian;
+pub use gaussian::Gaussian;
 mod poly6;
 mod quintic_spline;
 mod wendland_c2;

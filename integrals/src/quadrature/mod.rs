@@ -70,6 +70,7 @@
 mod dd;
 mod direct;
 pub mod gauss_legendre;
+pub mod gaussian;
 mod polar;
 pub mod shape;
 
