@@ -36,14 +36,13 @@
 //! # Ok::<(), integrals::IntegralError>(())
 //! ```
 
+use super::angular::{self, Angular, Panel, Rays};
 use super::gauss_legendre::{self, Rule};
-use super::{add, cross, deviation, normalize, Acc, Geometry, Options, Outcome, Reference};
-use super::{IABSG, IABSV, IG, IG0, IM0, IV, MAX_STALLS, N, NOISE, STALL_RATIO};
+use super::{accumulate, normalize, Acc, Geometry, Options, Reference};
 use crate::error::IntegralError;
 use crate::geometry::Triangle;
 use crate::kernels::Gaussian;
-use crate::math::{Point, Real, Vector};
-use std::collections::BinaryHeap;
+use crate::math::{Point, Real};
 
 /// Points per radial piece.
 const R_ORDER: usize = 16;
@@ -55,8 +54,6 @@ const PIECE_S2: Real = 16.0;
 const TAIL_S2: Real = 92.0;
 /// ...and never beyond `s = S_MAX`, where `e^(−s²)` underflows.
 const S_MAX: Real = 27.5;
-/// A segment whose estimates are below this fraction of the targets is not worth splitting.
-const NEGLIGIBLE: Real = 1e-3;
 
 /// Adaptive reference quadrature of the Gaussian with relative tolerance `tol` (other options
 /// default). Invalid input (including `c` not finite and positive) gives the same errors as
@@ -89,61 +86,44 @@ pub fn integrate_with(
     h: Real,
     opts: &Options,
 ) -> Result<Reference, IntegralError> {
+    let Some((geo, c)) = prepare(g, tri, x, h)? else {
+        return Ok(Reference::zero());
+    };
+    let p = GaussPolar::new(&geo, c, opts.theta_order);
+    Ok(p.angular().adaptive(&p.panels(), opts).finish(h))
+}
+
+/// Fixed-order polar quadrature of the Gaussian, no adaptivity: each angular panel (cut as
+/// in [`integrate`]) gets one Gauss–Legendre rule of `theta_order` points; the rays are
+/// integrated as in [`integrate`]. For speed-versus-error studies; `error_estimate` is 0.
+///
+/// Panics if `theta_order` is 0 or above [`gauss_legendre::MAX_ORDER`].
+pub fn polar_gauss(
+    g: &Gaussian,
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    theta_order: usize,
+) -> Result<Reference, IntegralError> {
+    let Some((geo, c)) = prepare(g, tri, x, h)? else {
+        return Ok(Reference::zero());
+    };
+    let p = GaussPolar::new(&geo, c, theta_order);
+    Ok(p.angular().fixed(&p.panels()).finish(h))
+}
+
+/// Validated input: the geometry (`None` for a zero-area triangle) and `c`.
+fn prepare(
+    g: &Gaussian,
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+) -> Result<Option<(Geometry, Real)>, IntegralError> {
     let u = normalize(tri, x, h)?;
     if !(g.c.is_finite() && g.c > 0.0) {
         return Err(IntegralError::BadSupport { h: h / g.c });
     }
-    let Some(geo) = Geometry::new(tri, x, h, u) else {
-        return Ok(Reference::zero());
-    };
-    let p = GaussPolar {
-        geo: &geo,
-        c: g.c,
-        theta: gauss_legendre::rule(opts.theta_order),
-        r: gauss_legendre::rule(R_ORDER),
-    };
-    Ok(p.adaptive(opts).finish(h))
-}
-
-/// One angular panel: directions `base·cos φ + perp·sin φ` for `φ ∈ [0, delta]`.
-#[derive(Debug, Clone, Copy)]
-struct Panel {
-    base: Vector,
-    perp: Vector,
-    delta: Real,
-}
-
-/// A piece `[f0, f1]` of a panel with its two halves integrated.
-#[derive(Debug, Clone, Copy)]
-struct Segment {
-    panel: usize,
-    f0: Real,
-    f1: Real,
-    depth: u32,
-    left: Acc,
-    right: Acc,
-    value: Acc,
-    err_v: Real,
-    err_g: Real,
-    priority: Real,
-    stalls: u8,
-}
-
-impl PartialEq for Segment {
-    fn eq(&self, other: &Self) -> bool {
-        self.priority.total_cmp(&other.priority).is_eq()
-    }
-}
-impl Eq for Segment {}
-impl PartialOrd for Segment {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-impl Ord for Segment {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.priority.total_cmp(&other.priority)
-    }
+    Ok(Geometry::new(tri, x, h, u).map(|geo| (geo, g.c)))
 }
 
 struct GaussPolar<'a> {
@@ -153,220 +133,36 @@ struct GaussPolar<'a> {
     r: &'static Rule,
 }
 
-impl GaussPolar<'_> {
-    fn segment(&self, panels: &[Panel], i: usize, f0: Real, f1: Real, whole: &Acc) -> Segment {
-        let p = &panels[i];
-        let mid = 0.5 * (f0 + f1);
-        let left = self.panel(p, f0, mid);
-        let right = self.panel(p, mid, f1);
-        let mut value = left;
-        add(&mut value, &right);
-        let (err_v, err_g) = deviation(&value, whole);
-        Segment {
-            panel: i,
-            f0,
-            f1,
-            depth: 0,
-            left,
-            right,
-            value,
-            err_v,
-            err_g,
-            priority: 0.0,
-            stalls: 0,
+impl<'a> GaussPolar<'a> {
+    fn new(geo: &'a Geometry, c: Real, theta_order: usize) -> Self {
+        GaussPolar {
+            geo,
+            c,
+            theta: gauss_legendre::rule(theta_order),
+            r: gauss_legendre::rule(R_ORDER),
         }
     }
 
-    fn adaptive(&self, opts: &Options) -> Outcome {
-        let panels = self.panels();
-        let per_segment = 2 * self.theta.order();
-        let mut segments: Vec<Segment> = Vec::with_capacity(panels.len());
-        for (i, p) in panels.iter().enumerate() {
-            let whole = self.panel(p, 0.0, p.delta);
-            segments.push(self.segment(&panels, i, 0.0, p.delta, &whole));
-        }
-        let mut rays = panels.len() * (self.theta.order() + per_segment);
-        let scale_v: Real = segments.iter().map(|s| s.value[IABSV]).sum();
-        let scale_g: Real = segments.iter().map(|s| s.value[IABSG]).sum();
-        let (target_v, target_g) = (opts.tol * scale_v, opts.tol * scale_g);
-        let priority = |s: &Segment| {
-            let pv = if scale_v > 0.0 {
-                s.err_v / scale_v
-            } else {
-                0.0
-            };
-            let pg = if scale_g > 0.0 {
-                s.err_g / scale_g
-            } else {
-                0.0
-            };
-            pv.max(pg)
-        };
-        let mut heap = BinaryHeap::with_capacity(2 * segments.len());
-        for mut s in segments {
-            s.priority = priority(&s);
-            heap.push(s);
-        }
-        let mut done: Vec<Segment> = Vec::new();
-        let mut converged = true;
-        let active = |heap: &BinaryHeap<Segment>| {
-            heap.iter()
-                .fold((0.0, 0.0), |(v, g), s| (v + s.err_v, g + s.err_g))
-        };
-        let (mut total_v, mut total_g) = active(&heap);
-        let floor = NOISE * self.geo.kappa;
-        while total_v > target_v || total_g > target_g {
-            let Some(s) = heap.pop() else { break };
-            let at_noise = (s.err_v <= floor * s.value[IABSV] && s.err_g <= floor * s.value[IABSG])
-                || s.stalls >= MAX_STALLS;
-            let negligible = s.err_v <= (NEGLIGIBLE * target_v).max(opts.abs_floor)
-                && s.err_g <= (NEGLIGIBLE * target_g).max(opts.abs_floor);
-            let mid = 0.5 * (s.f0 + s.f1);
-            let splittable = s.f0 < mid && mid < s.f1;
-            let out_of_budget = rays >= opts.max_rays;
-            if at_noise || negligible || !splittable || s.depth >= opts.max_depth || out_of_budget {
-                converged &= at_noise || negligible;
-                total_v -= s.err_v;
-                total_g -= s.err_g;
-                done.push(s);
-                if out_of_budget {
-                    break;
-                }
-                continue;
-            }
-            let mut a = self.segment(&panels, s.panel, s.f0, mid, &s.left);
-            let mut b = self.segment(&panels, s.panel, mid, s.f1, &s.right);
-            a.priority = priority(&a);
-            b.priority = priority(&b);
-            let stalled = a.priority + b.priority > STALL_RATIO * s.priority;
-            let stalls = if stalled { s.stalls + 1 } else { 0 };
-            for c in [&mut a, &mut b] {
-                c.depth = s.depth + 1;
-                c.stalls = stalls;
-            }
-            rays += 2 * per_segment;
-            total_v += a.err_v + b.err_v - s.err_v;
-            total_g += a.err_g + b.err_g - s.err_g;
-            heap.push(a);
-            heap.push(b);
-            if total_v <= target_v && total_g <= target_g {
-                (total_v, total_g) = active(&heap);
-            }
-        }
-        let mut acc = [0.0; N];
-        let (mut est_v, mut est_g) = (0.0, 0.0);
-        for s in heap.iter().chain(&done) {
-            add(&mut acc, &s.value);
-            est_v += s.err_v;
-            est_g += s.err_g;
-        }
-        Outcome {
-            acc,
-            error_estimate: Real::max(est_v, est_g),
-            panels: 2 * (heap.len() + done.len()),
-            rays,
-            converged,
+    fn angular(&self) -> Angular<'_, Self> {
+        Angular {
+            rays: self,
+            theta: self.theta,
+            geo: self.geo,
         }
     }
 
     /// Angular panels covering the full circle of directions.
     fn panels(&self) -> Vec<Panel> {
-        let mut dirs: Vec<Vector> = Vec::new();
-        for v in self.geo.u {
-            let n = v.norm();
-            if n > 0.0 {
-                dirs.push(v / n);
-            }
-        }
+        let mut dirs = angular::vertex_directions(self.geo, 3);
         for &(n, c) in &self.geo.edges {
             // Grade towards the pole of the chord end r = c/(n·e) when the edge's line passes
             // within 8/c of the particle (in units of the kernel width).
             let ds = c.abs() * self.c;
             if c != 0.0 && ds < 8.0 {
-                let np = Vector::new(-n.y, n.x);
-                let side = n * c.signum();
-                let mut delta = (ds / 16.0).max(1e-18);
-                while delta < 0.5 {
-                    let (sd, cd) = delta.sin_cos();
-                    for d in [np * cd + side * sd, -np * cd + side * sd] {
-                        dirs.push(d / d.norm());
-                    }
-                    delta *= 2.0;
-                }
+                angular::graded_towards_edge(&mut dirs, n, c, (ds / 16.0).max(1e-18));
             }
         }
-        let mut dirs: Vec<(Real, Vector)> = dirs.into_iter().map(|d| (d.y.atan2(d.x), d)).collect();
-        dirs.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let pi = std::f64::consts::PI;
-        let tau = 2.0 * pi;
-        let m = dirs.len();
-        let mut out = Vec::with_capacity(m);
-        for k in 0..m {
-            let (t0, a) = dirs[k];
-            let (t1, b) = if k + 1 < m {
-                dirs[k + 1]
-            } else {
-                (dirs[0].0 + tau, dirs[0].1)
-            };
-            let guide = t1 - t0;
-            let mut delta = cross(a, b).atan2(a.dot(&b));
-            if delta < 0.0 {
-                delta += tau;
-            }
-            if (delta - guide).abs() > pi {
-                delta = if guide < pi { 0.0 } else { tau };
-            }
-            if delta > 0.0 {
-                out.push(Panel {
-                    base: a,
-                    perp: Vector::new(-a.y, a.x),
-                    delta,
-                });
-            }
-        }
-        out
-    }
-
-    /// Gauss–Legendre in `φ` over `[f0, f1]` of one panel.
-    fn panel(&self, p: &Panel, f0: Real, f1: Real) -> Acc {
-        let (mid, half) = (0.5 * (f0 + f1), 0.5 * (f1 - f0));
-        let mut acc = [0.0; N];
-        for (t, w) in self.theta.nodes.iter().zip(&self.theta.weights) {
-            let phi = mid + half * t;
-            let e = p.base * phi.cos() + p.perp * phi.sin();
-            self.ray([e.x, e.y], half * w, &mut acc);
-        }
-        acc
-    }
-
-    /// Adds `weight · ∫ f(r e) r dr` over the chord of direction `e`, where the Gaussian has
-    /// not underflowed.
-    fn ray(&self, e: [Real; 2], weight: Real, acc: &mut Acc) {
-        let (mut lo, mut hi) = (0.0, Real::INFINITY);
-        for &(n, c) in &self.geo.edges {
-            let den = n.x * e[0] + n.y * e[1];
-            if den > 0.0 {
-                hi = Real::min(hi, c / den);
-            } else if den < 0.0 {
-                lo = Real::max(lo, c / den);
-            } else if c < 0.0 {
-                return;
-            }
-        }
-        if lo.is_nan() || hi.is_nan() || lo >= hi {
-            return;
-        }
-        let s_lo = self.c * lo;
-        if s_lo >= S_MAX {
-            return;
-        }
-        let s_hi = (self.c * hi).min((s_lo * s_lo + TAIL_S2).sqrt()).min(S_MAX);
-        let mut a = s_lo;
-        while a < s_hi {
-            let b = (a + PIECE).min((a * a + PIECE_S2).sqrt()).min(s_hi);
-            self.radial(e, a / self.c, b / self.c, weight, acc);
-            a = b;
-        }
+        angular::panels(dirs)
     }
 
     /// Gauss–Legendre in `r` over `[a, b]`.
@@ -383,20 +179,29 @@ impl GaussPolar<'_> {
                 .map(|(n, c, ih)| (c - (n.x * p[0] + n.y * p[1])) * ih);
             let wv = norm * (-c2 * r * r).exp();
             let node = weight * half * w * r;
-            let f = node * wv;
             // −w'(r)·û: the gradient with respect to the particle.
-            let gm = node * 2.0 * c2 * r * wv;
-            let (gx, gy) = (gm * e[0], gm * e[1]);
-            for (i, l) in lam.iter().enumerate() {
-                acc[IV + i] += l * f;
-                acc[IG + 2 * i] += l * gx;
-                acc[IG + 2 * i + 1] += l * gy;
-            }
-            acc[IM0] += f;
-            acc[IG0] += gx;
-            acc[IG0 + 1] += gy;
-            acc[IABSV] += f.abs();
-            acc[IABSG] += gm.abs();
+            accumulate(acc, node * wv, node * 2.0 * c2 * r * wv, e, lam);
+        }
+    }
+}
+
+impl Rays for GaussPolar<'_> {
+    /// Adds `weight · ∫ f(r e) r dr` over the chord of direction `e`, where the Gaussian has
+    /// not underflowed.
+    fn ray(&self, e: [Real; 2], weight: Real, acc: &mut Acc) {
+        let Some((lo, hi)) = angular::chord(self.geo, e, Real::INFINITY) else {
+            return;
+        };
+        let s_lo = self.c * lo;
+        if s_lo >= S_MAX {
+            return;
+        }
+        let s_hi = (self.c * hi).min((s_lo * s_lo + TAIL_S2).sqrt()).min(S_MAX);
+        let mut a = s_lo;
+        while a < s_hi {
+            let b = (a + PIECE).min((a * a + PIECE_S2).sqrt()).min(s_hi);
+            self.radial(e, a / self.c, b / self.c, weight, acc);
+            a = b;
         }
     }
 }
@@ -440,10 +245,30 @@ mod tests {
     }
 
     #[test]
+    fn fixed_order_converges_to_adaptive() {
+        let t = Triangle::from([[0.1, -0.3], [0.9, 0.2], [-0.2, 0.7]]);
+        let x = Point::new(0.2, 0.1);
+        for c in [0.5, 2.5, 10.0] {
+            let a = integrate(&g(c), &t, x, 0.8, 1e-15).unwrap();
+            let f = polar_gauss(&g(c), &t, x, 0.8, 40).unwrap();
+            assert!(f.converged && f.error_estimate == 0.0);
+            assert!((a.m0 - f.m0).abs() < 1e-14, "{c}");
+            for i in 0..3 {
+                assert!((a.v[i] - f.v[i]).abs() < 1e-14, "{c}");
+                assert!(((a.g[i] - f.g[i]) * 0.8 / c).norm() < 1e-14, "{c}");
+            }
+            // A low order is cheaper and less accurate.
+            let coarse = polar_gauss(&g(c), &t, x, 0.8, 2).unwrap();
+            assert!(coarse.rays < f.rays);
+        }
+    }
+
+    #[test]
     fn invalid_parameter_is_an_error() {
         let t = Triangle::from([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
         for c in [0.0, -1.0, Real::NAN, Real::INFINITY] {
             assert!(integrate(&g(c), &t, Point::origin(), 1.0, 1e-15).is_err());
+            assert!(polar_gauss(&g(c), &t, Point::origin(), 1.0, 8).is_err());
         }
         let flat = Triangle::from([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]]);
         let r = integrate(&g(1.0), &flat, Point::origin(), 1.0, 1e-15).unwrap();

@@ -67,6 +67,7 @@
 //! # Ok::<(), integrals::IntegralError>(())
 //! ```
 
+mod angular;
 mod dd;
 mod direct;
 pub mod gauss_legendre;
@@ -373,21 +374,26 @@ impl<K: Kernel> Values<K> {
     #[inline]
     fn add_node(&self, acc: &mut Acc, weight: Real, r: [Real; 2], e: [Real; 2], lam: [Real; 3]) {
         let (w0, w1) = self.at(r[0], r[1]);
-        let f = weight * w0;
         // −w'(r)·(u/|u|): the gradient with respect to the particle (x − x' = −h u).
-        let gm = -weight * w1;
-        let (gx, gy) = (gm * e[0], gm * e[1]);
-        for (i, l) in lam.iter().enumerate() {
-            acc[IV + i] += l * f;
-            acc[IG + 2 * i] += l * gx;
-            acc[IG + 2 * i + 1] += l * gy;
-        }
-        acc[IM0] += f;
-        acc[IG0] += gx;
-        acc[IG0 + 1] += gy;
-        acc[IABSV] += f.abs();
-        acc[IABSG] += gm.abs();
+        accumulate(acc, weight * w0, -weight * w1, e, lam);
     }
+}
+
+/// Adds one node of value `f = weight·w` and gradient magnitude `gm = −weight·w'` in direction
+/// `e` (unit), with barycentric coordinates `lam`: `(λᵢ f, λᵢ gm e, f, gm e, |f|, |gm|)`.
+#[inline]
+fn accumulate(acc: &mut Acc, f: Real, gm: Real, e: [Real; 2], lam: [Real; 3]) {
+    let (gx, gy) = (gm * e[0], gm * e[1]);
+    for (i, l) in lam.iter().enumerate() {
+        acc[IV + i] += l * f;
+        acc[IG + 2 * i] += l * gx;
+        acc[IG + 2 * i + 1] += l * gy;
+    }
+    acc[IM0] += f;
+    acc[IG0] += gx;
+    acc[IG0 + 1] += gy;
+    acc[IABSV] += f.abs();
+    acc[IABSG] += gm.abs();
 }
 
 /// `(vᵢ − x)/h`, validated like [`crate::integrate`] (own implementation).
