@@ -2,7 +2,6 @@
 
 use clap::{Parser, Subcommand};
 use integrals::jsonl::EvalKernel;
-use integrals::kernels::BuiltIn;
 use std::fs::File;
 use std::io::{self, BufReader, BufWriter, Write};
 use std::path::PathBuf;
@@ -51,9 +50,10 @@ enum Command {
     ///
     /// Exit status: 0 on success, 2 for bad input (the first bad line is reported) or I/O errors.
     Bench {
-        /// Kernel for lines without a "kernel" field.
-        #[arg(long, value_parser = parse_kernel)]
-        kernel: BuiltIn,
+        /// Kernel for lines without a "kernel" field (a built-in name, or gaussian:C with C > 0,
+        /// e.g. gaussian:2.5).
+        #[arg(long, value_parser = EvalKernel::from_name)]
+        kernel: EvalKernel,
         /// The case file ("-" is standard input).
         #[arg(long)]
         input: PathBuf,
@@ -63,7 +63,8 @@ enum Command {
         /// Number of timed repeats (the reported figures are their median, min and max).
         #[arg(long, default_value_t = 11, value_parser = clap::value_parser!(u32).range(1..))]
         repeat: u32,
-        /// Closed-form arithmetic: exact (double-double) or fast (f64).
+        /// Closed-form arithmetic of the compact kernels: exact (double-double) or fast (f64).
+        /// The Gaussian has one arithmetic.
         #[arg(long, default_value = "exact", value_parser = parse_precision)]
         precision: integrals::Precision,
         /// Only the lines whose "category" field is this (e.g. "random" in tests/data).
@@ -71,12 +72,13 @@ enum Command {
         category: Option<String>,
     },
     /// Measure speed against error of the closed forms and of numerical alternatives on a fixed
-    /// seeded suite; write speed-vs-error.md and speed-vs-error.svg.
+    /// seeded suite, for the compact kernels and the Gaussian; write speed-vs-error.md,
+    /// speed-vs-error.svg (wendland4) and speed-vs-error-gaussian.svg (gaussian:2.5).
     Report {
         /// Output directory.
         #[arg(long, default_value = "docs")]
         out: PathBuf,
-        /// Fewer cases and repeats, only wendland4 and cubic.
+        /// Fewer cases and repeats, only wendland4, cubic and gaussian:2.5.
         #[arg(long)]
         quick: bool,
         /// No progress bar.
@@ -99,7 +101,7 @@ fn parse_precision(name: &str) -> Result<integrals::Precision, String> {
 }
 
 fn bench(
-    kernel: BuiltIn,
+    kernel: EvalKernel,
     input: &PathBuf,
     entry: integrals::report::bench::Entry,
     repeat: u32,
@@ -120,15 +122,6 @@ fn bench(
         cases.len(),
         &t,
     ))
-}
-
-fn parse_kernel(name: &str) -> Result<BuiltIn, String> {
-    BuiltIn::from_name(name).ok_or_else(|| {
-        format!(
-            "unknown kernel \"{name}\" (the built-in kernels are {})",
-            BuiltIn::names()
-        )
-    })
 }
 
 fn is_stdio(p: &Option<PathBuf>) -> bool {

@@ -1,11 +1,13 @@
 //! The `integrals bench` engine: parse a JSON-lines case file (the `integrals eval` input
 //! format) completely, then time a tight loop over all cases.
 
+use super::rules::Compact;
 use super::timing::{time_passes, Timing};
+use crate::jsonl::EvalKernel;
 use crate::kernel::Kernel;
-use crate::kernels::BuiltIn;
+use crate::kernels::Gaussian;
 use crate::math::{Point, Real};
-use crate::{with_builtin, IntegralError, Precision, Triangle};
+use crate::{with_builtin, IntegralError, Precision, Triangle, TriangleIntegrals, ValueGradient};
 use serde_json::Value;
 use std::hint::black_box;
 use std::time::Duration;
@@ -45,8 +47,9 @@ impl Entry {
 pub struct BenchCase {
     /// 1-based input line.
     pub line: usize,
-    /// Kernel (the line's `"kernel"` field, else the run's default).
-    pub kernel: BuiltIn,
+    /// Kernel (the line's `"kernel"` field, else the run's default): a compact built-in or
+    /// `gaussian:C`.
+    pub kernel: EvalKernel,
     /// Triangle.
     pub tri: Triangle,
     /// Particle.
@@ -62,7 +65,7 @@ fn point(v: &Value) -> Option<[Real; 2]> {
     }
 }
 
-fn parse_line(text: &str, default: BuiltIn) -> Result<(BenchCase, Option<String>), String> {
+fn parse_line(text: &str, default: EvalKernel) -> Result<(BenchCase, Option<String>), String> {
     if text.trim().is_empty() {
         return Err("empty line (expected a JSON object)".into());
     }
@@ -75,12 +78,7 @@ fn parse_line(text: &str, default: BuiltIn) -> Result<(BenchCase, Option<String>
     }
     let kernel = match obj.get("kernel") {
         None => default,
-        Some(Value::String(name)) => BuiltIn::from_name(name).ok_or_else(|| {
-            format!(
-                "unknown kernel \"{name}\" (the built-in kernels are {})",
-                BuiltIn::names()
-            )
-        })?,
+        Some(Value::String(name)) => EvalKernel::from_name(name)?,
         Some(_) => return Err("field \"kernel\" must be a kernel name (a string)".into()),
     };
     let x = point(obj.get("x").ok_or("missing field \"x\"")?)
@@ -123,7 +121,7 @@ fn parse_line(text: &str, default: BuiltIn) -> Result<(BenchCase, Option<String>
 /// `"line N: …"`; no cases at all is an error too.
 pub fn parse_cases(
     text: &str,
-    default: BuiltIn,
+    default: EvalKernel,
     category: Option<&str>,
 ) -> Result<Vec<BenchCase>, String> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
@@ -147,31 +145,125 @@ pub fn parse_cases(
     Ok(out)
 }
 
-fn check<K: Kernel>(c: &BenchCase, entry: Entry, p: Precision) -> Result<(), IntegralError> {
-    match entry {
-        Entry::Value => crate::value_with::<K>(&c.tri, c.x, c.h, p).map(drop),
-        Entry::Gradient => crate::value_and_gradient_with::<K>(&c.tri, c.x, c.h, p).map(drop),
-        Entry::Full => crate::integrate_with::<K>(&c.tri, c.x, c.h, p).map(drop),
+/// A kernel's closed forms through the three entry points: [`crate::value_with`] and friends
+/// for a compact kernel ([`Compact`]), [`Gaussian::value`] and friends for the Gaussian (which
+/// has one arithmetic and ignores the [`Precision`]).
+pub trait ClosedForms {
+    /// `M0`.
+    fn value(&self, tri: &Triangle, x: Point, h: Real, p: Precision)
+        -> Result<Real, IntegralError>;
+    /// `M0`, `G0`.
+    fn value_and_gradient(
+        &self,
+        tri: &Triangle,
+        x: Point,
+        h: Real,
+        p: Precision,
+    ) -> Result<ValueGradient, IntegralError>;
+    /// The full barycentric set.
+    fn integrate(
+        &self,
+        tri: &Triangle,
+        x: Point,
+        h: Real,
+        p: Precision,
+    ) -> Result<TriangleIntegrals, IntegralError>;
+}
+
+impl<K: Kernel> ClosedForms for Compact<K> {
+    #[inline]
+    fn value(
+        &self,
+        tri: &Triangle,
+        x: Point,
+        h: Real,
+        p: Precision,
+    ) -> Result<Real, IntegralError> {
+        crate::value_with::<K>(tri, x, h, p)
+    }
+    #[inline]
+    fn value_and_gradient(
+        &self,
+        tri: &Triangle,
+        x: Point,
+        h: Real,
+        p: Precision,
+    ) -> Result<ValueGradient, IntegralError> {
+        crate::value_and_gradient_with::<K>(tri, x, h, p)
+    }
+    #[inline]
+    fn integrate(
+        &self,
+        tri: &Triangle,
+        x: Point,
+        h: Real,
+        p: Precision,
+    ) -> Result<TriangleIntegrals, IntegralError> {
+        crate::integrate_with::<K>(tri, x, h, p)
     }
 }
 
-/// One loop over `cases` (all of kernel `K`), every result through `black_box`.
+impl ClosedForms for Gaussian {
+    #[inline]
+    fn value(
+        &self,
+        tri: &Triangle,
+        x: Point,
+        h: Real,
+        _: Precision,
+    ) -> Result<Real, IntegralError> {
+        Gaussian::value(self, tri, x, h)
+    }
+    #[inline]
+    fn value_and_gradient(
+        &self,
+        tri: &Triangle,
+        x: Point,
+        h: Real,
+        _: Precision,
+    ) -> Result<ValueGradient, IntegralError> {
+        Gaussian::value_and_gradient(self, tri, x, h)
+    }
+    #[inline]
+    fn integrate(
+        &self,
+        tri: &Triangle,
+        x: Point,
+        h: Real,
+        _: Precision,
+    ) -> Result<TriangleIntegrals, IntegralError> {
+        Gaussian::integrate(self, tri, x, h)
+    }
+}
+
+fn check(
+    k: &impl ClosedForms,
+    c: &BenchCase,
+    entry: Entry,
+    p: Precision,
+) -> Result<(), IntegralError> {
+    match entry {
+        Entry::Value => k.value(&c.tri, c.x, c.h, p).map(drop),
+        Entry::Gradient => k.value_and_gradient(&c.tri, c.x, c.h, p).map(drop),
+        Entry::Full => k.integrate(&c.tri, c.x, c.h, p).map(drop),
+    }
+}
+
+/// One loop over `cases` (all of kernel `k`; their `kernel` field is not read), every result
+/// through `black_box`. The timed loop of `integrals bench`, `integrals report` and the
+/// criterion benches.
 #[inline(never)]
-pub(crate) fn pass<K: Kernel>(cases: &[BenchCase], entry: Entry, p: Precision) {
+pub fn pass<C: ClosedForms>(k: &C, cases: &[BenchCase], entry: Entry, p: Precision) {
+    let k = black_box(k);
     match entry {
         Entry::Value => {
             for c in cases {
-                let _ = black_box(crate::value_with::<K>(
-                    black_box(&c.tri),
-                    black_box(c.x),
-                    black_box(c.h),
-                    p,
-                ));
+                let _ = black_box(k.value(black_box(&c.tri), black_box(c.x), black_box(c.h), p));
             }
         }
         Entry::Gradient => {
             for c in cases {
-                let _ = black_box(crate::value_and_gradient_with::<K>(
+                let _ = black_box(k.value_and_gradient(
                     black_box(&c.tri),
                     black_box(c.x),
                     black_box(c.h),
@@ -181,20 +273,33 @@ pub(crate) fn pass<K: Kernel>(cases: &[BenchCase], entry: Entry, p: Precision) {
         }
         Entry::Full => {
             for c in cases {
-                let _ = black_box(crate::integrate_with::<K>(
-                    black_box(&c.tri),
-                    black_box(c.x),
-                    black_box(c.h),
-                    p,
-                ));
+                let _ =
+                    black_box(k.integrate(black_box(&c.tri), black_box(c.x), black_box(c.h), p));
             }
         }
     }
 }
 
+/// Calls `$body` with `$k` bound to (a reference to) the [`ClosedForms`] of an [`EvalKernel`].
+macro_rules! with_closed_forms {
+    ($kernel:expr, $k:ident => $body:expr) => {
+        match $kernel {
+            EvalKernel::Compact(b) => with_builtin!(b, K => {
+                let $k = &Compact::<K>::default();
+                $body
+            }),
+            EvalKernel::Gaussian(g) => {
+                let $k = &g;
+                $body
+            }
+        }
+    };
+}
+
 /// Checks that every case evaluates (the first failure is an error `"line N: …"`), then times
 /// `repeats` loops over all of them. Cases are grouped by kernel (in order of first
-/// appearance) so that each loop is monomorphic.
+/// appearance) so that each loop is monomorphic. `precision` applies to the compact kernels;
+/// the Gaussian has one arithmetic.
 pub fn run(
     cases: &[BenchCase],
     entry: Entry,
@@ -202,10 +307,10 @@ pub fn run(
     repeats: usize,
 ) -> Result<Timing, String> {
     for c in cases {
-        with_builtin!(c.kernel, K => check::<K>(c, entry, precision))
+        with_closed_forms!(c.kernel, k => check(k, c, entry, precision))
             .map_err(|e| format!("line {}: {e}", c.line))?;
     }
-    let mut groups: Vec<(BuiltIn, Vec<BenchCase>)> = Vec::new();
+    let mut groups: Vec<(EvalKernel, Vec<BenchCase>)> = Vec::new();
     for c in cases {
         match groups.iter_mut().find(|(k, _)| *k == c.kernel) {
             Some((_, g)) => g.push(*c),
@@ -217,8 +322,8 @@ pub fn run(
         repeats,
         Duration::from_millis(20),
         || {
-            for (k, g) in &groups {
-                with_builtin!(*k, K => pass::<K>(g, entry, precision));
+            for (kernel, g) in &groups {
+                with_closed_forms!(*kernel, k => pass(k, g, entry, precision));
             }
         },
     ))
@@ -239,27 +344,40 @@ pub fn format_line(entry: Entry, cases: usize, t: &Timing) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::BuiltIn;
 
     const GOOD: &str = r#"{"id": "a", "x": [0.2, 0.3], "h": 0.5, "tri": [[0, 0], [1, 0], [0, 1]]}"#;
 
     #[test]
     fn parses_and_rejects() {
         let two = format!("{GOOD}\n{GOOD}\n");
-        assert_eq!(parse_cases(&two, BuiltIn::Cubic, None).unwrap().len(), 2);
-        let e = parse_cases(&format!("{GOOD}\n\n"), BuiltIn::Cubic, None).unwrap_err();
+        assert_eq!(
+            parse_cases(&two, BuiltIn::Cubic.into(), None)
+                .unwrap()
+                .len(),
+            2
+        );
+        let e = parse_cases(&format!("{GOOD}\n\n"), BuiltIn::Cubic.into(), None).unwrap_err();
         assert!(e.starts_with("line 2: empty line"), "{e}");
         let bad = r#"{"id": "b", "x": [0, 0], "h": -1, "tri": [[0, 0], [1, 0], [0, 1]]}"#;
-        let e = parse_cases(bad, BuiltIn::Cubic, None).unwrap_err();
+        let e = parse_cases(bad, BuiltIn::Cubic.into(), None).unwrap_err();
         assert!(e.starts_with("line 1: field \"h\" must be positive"), "{e}");
-        assert!(parse_cases("", BuiltIn::Cubic, None).is_err());
-        assert!(parse_cases(GOOD, BuiltIn::Cubic, Some("random")).is_err());
+        assert!(parse_cases("", BuiltIn::Cubic.into(), None).is_err());
+        assert!(parse_cases(GOOD, BuiltIn::Cubic.into(), Some("random")).is_err());
     }
 
     #[test]
     fn times_something() {
-        let cases = parse_cases(GOOD, BuiltIn::Wendland4, None).unwrap();
+        let cases = parse_cases(GOOD, BuiltIn::Wendland4.into(), None).unwrap();
         let t = run(&cases, Entry::Full, Precision::Fast, 3).unwrap();
         assert!(t.min <= t.median && t.median <= t.max && t.min > 0.0);
+        let gaussian = EvalKernel::from_name("gaussian:2.5").unwrap();
+        let cases = parse_cases(GOOD, gaussian, None).unwrap();
+        assert_eq!(cases[0].kernel, gaussian);
+        for entry in Entry::ALL {
+            let t = run(&cases, entry, Precision::Exact, 3).unwrap();
+            assert!(t.min <= t.median && t.median <= t.max && t.min > 0.0);
+        }
         let line = format_line(Entry::Full, 1, &t);
         assert!(
             line.starts_with("entry=full cases=1 ns_per_case="),

@@ -10,6 +10,14 @@
 //!
 //! Errors are maxima over components of `|ΔVᵢ|`, `|ΔM0|`, `h|ΔGᵢ|`, `h|ΔG0|` (dimensionless),
 //! restricted to what the entry point returns (`M0` for `value`; `M0`, `h·G0` for `gradient`).
+//!
+//! The Gaussian ([`Gaussian`], `gaussian:C` for each `C` of [`GAUSSIAN_C`]) is measured beside
+//! the compact kernels with the alternatives that make sense without a support: its closed forms
+//! (three entry points), the triangle rules and collapsed Gauss over the whole triangle, its
+//! polar quadrature ([`crate::quadrature::gaussian`]) at fixed orders and lower tolerances, and
+//! boundary particles summed within `x ± 6h/c`; errors against
+//! [`crate::quadrature::gaussian::integrate`] at `tol = 1e-15`, which does not use the closed
+//! forms. Its `random` group is the geometry of all `random` fixtures.
 
 pub mod bench;
 pub mod plot;
@@ -17,20 +25,33 @@ pub mod rules;
 pub mod suite;
 pub mod timing;
 
+use crate::error::IntegralError;
+use crate::jsonl::EvalKernel;
 use crate::kernel::Kernel;
-use crate::kernels::BuiltIn;
-use crate::math::Real;
+use crate::kernels::{BuiltIn, Gaussian};
+use crate::math::{Point, Real};
 use crate::quadrature::Reference;
-use crate::{with_builtin, Precision, TriangleIntegrals};
-use bench::{BenchCase, Entry};
+use crate::{with_builtin, Precision, Triangle, TriangleIntegrals};
+use bench::{BenchCase, ClosedForms, Entry};
 use indicatif::{ProgressBar, ProgressStyle};
-use rules::{Particles, TriangleRule};
+use rules::{Compact, Particles, PointKernel, TriangleRule};
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::PathBuf;
 use std::time::Duration;
 use suite::Case;
 use timing::{time_passes, Timing};
+
+/// The width parameters `c` of the Gaussians in the full report (`--quick`: [`GAUSSIAN_PLOT`]
+/// only).
+pub const GAUSSIAN_C: [Real; 2] = [1.0, GAUSSIAN_PLOT];
+
+/// The Gaussian of `speed-vs-error-gaussian.svg`.
+pub const GAUSSIAN_PLOT: Real = 2.5;
+
+/// Boundary particles for the Gaussian are summed within `x ± GAUSSIAN_REACH·h/c` (the mass
+/// beyond is below `e^(−36) ≈ 2e-16`).
+const GAUSSIAN_REACH: Real = 6.0;
 
 /// `Vᵢ`, `h·Gᵢ`, `M0`, `h·G0` of one pair (all dimensionless).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -151,7 +172,7 @@ impl Method {
         }
     }
 
-    /// The methods of the report, in table order.
+    /// The methods of the report for the compact kernels, in table order.
     pub fn all() -> Vec<Method> {
         let mut m = Vec::new();
         for p in [Precision::Exact, Precision::Fast] {
@@ -159,6 +180,24 @@ impl Method {
                 m.push(Method::Analytic(e, p));
             }
         }
+        m.extend(Method::numerical());
+        m
+    }
+
+    /// The methods of the report for the Gaussian, in table order: its closed forms (one
+    /// arithmetic: the `Precision` is not used), then the same numerical alternatives.
+    pub fn gaussian() -> Vec<Method> {
+        let mut m: Vec<Method> = Entry::ALL
+            .into_iter()
+            .map(|e| Method::Analytic(e, Precision::Exact))
+            .collect();
+        m.extend(Method::numerical());
+        m
+    }
+
+    /// The numerical alternatives, in table order.
+    fn numerical() -> Vec<Method> {
+        let mut m = Vec::new();
         m.push(Method::Rule(TriangleRule::degree1()));
         m.push(Method::Rule(TriangleRule::degree2()));
         m.push(Method::Rule(TriangleRule::degree5()));
@@ -181,8 +220,8 @@ impl Method {
 /// One measured line of the report.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
-    /// Kernel name.
-    pub kernel: &'static str,
+    /// Kernel name (`wendland4`, `gaussian:2.5`).
+    pub kernel: String,
     /// Case group (`"random"`, `"situations"`, or one situation).
     pub group: String,
     /// Plot curve.
@@ -204,7 +243,7 @@ pub struct Row {
 pub struct Options {
     /// Output directory.
     pub out: PathBuf,
-    /// Fewer cases, repeats and kernels (`wendland4`, `cubic`).
+    /// Fewer cases, repeats and kernels (`wendland4`, `cubic`, `gaussian:2.5`).
     pub quick: bool,
     /// Show a progress bar (on standard error).
     pub progress: bool,
@@ -228,39 +267,138 @@ fn median(v: &mut [Real]) -> Real {
     }
 }
 
-fn eval<K: Kernel>(m: &Method, c: &Case, particles: Option<&Particles>) -> Full {
-    let (tri, x, h) = (&c.tri, c.x, c.h);
+/// What a quadrature of the report returns.
+type Quadrature = Result<Reference, IntegralError>;
+
+/// A kernel as the report measures it: a compact `K` ([`Compact`]) or the [`Gaussian`].
+trait Subject: PointKernel + ClosedForms {
+    /// Its name in the tables.
+    fn name(&self) -> String;
+    /// The methods measured, in table order.
+    fn methods(&self) -> Vec<Method>;
+    /// Curve and parameters of `m` in the tables.
+    fn label(&self, m: &Method) -> (String, String) {
+        (m.family(), m.params())
+    }
+    /// The kernel of the [`BenchCase`]s its closed forms are timed on.
+    fn eval_kernel(&self) -> EvalKernel;
+    /// Half-width, in units of `h`, of the square about the particle where boundary particles
+    /// are summed.
+    fn reach(&self) -> Real {
+        1.0
+    }
+    /// Fixed-order polar quadrature.
+    fn polar(&self, tri: &Triangle, x: Point, h: Real, order: usize) -> Quadrature;
+    /// Adaptive quadrature at tolerance `tol` (at `1e-15`: the reference of generated cases).
+    fn adaptive(&self, tri: &Triangle, x: Point, h: Real, tol: Real) -> Quadrature;
+    /// The `random` group (empty without the fixtures).
+    fn random(&self) -> Result<Vec<Case>, String>;
+}
+
+impl<K: Kernel> Subject for Compact<K> {
+    fn name(&self) -> String {
+        K::INFO.name.to_string()
+    }
+    fn methods(&self) -> Vec<Method> {
+        Method::all()
+    }
+    fn eval_kernel(&self) -> EvalKernel {
+        EvalKernel::Compact(BuiltIn::from_name(K::INFO.name).expect("built-in"))
+    }
+    #[inline]
+    fn polar(&self, tri: &Triangle, x: Point, h: Real, order: usize) -> Quadrature {
+        crate::quadrature::polar_gauss::<K>(tri, x, h, order, None)
+    }
+    #[inline]
+    fn adaptive(&self, tri: &Triangle, x: Point, h: Real, tol: Real) -> Quadrature {
+        crate::quadrature::integrate::<K>(tri, x, h, tol)
+    }
+    fn random(&self) -> Result<Vec<Case>, String> {
+        let kernel = BuiltIn::from_name(K::INFO.name).expect("built-in");
+        suite::fixtures(&suite::fixture_dir(), "random", kernel)
+    }
+}
+
+impl Subject for Gaussian {
+    fn name(&self) -> String {
+        Gaussian::name(self)
+    }
+    fn methods(&self) -> Vec<Method> {
+        Method::gaussian()
+    }
+    fn label(&self, m: &Method) -> (String, String) {
+        match m {
+            Method::Analytic(e, _) => ("closed form (erf, Owen's T)".into(), e.name().into()),
+            _ => (m.family(), m.params()),
+        }
+    }
+    fn eval_kernel(&self) -> EvalKernel {
+        EvalKernel::Gaussian(*self)
+    }
+    fn reach(&self) -> Real {
+        GAUSSIAN_REACH / self.c
+    }
+    fn polar(&self, tri: &Triangle, x: Point, h: Real, order: usize) -> Quadrature {
+        crate::quadrature::gaussian::polar_gauss(self, tri, x, h, order)
+    }
+    fn adaptive(&self, tri: &Triangle, x: Point, h: Real, tol: Real) -> Quadrature {
+        crate::quadrature::gaussian::integrate(self, tri, x, h, tol)
+    }
+    fn random(&self) -> Result<Vec<Case>, String> {
+        // The geometry of every kernel's `random` fixtures, with this kernel's reference.
+        let mut out = Vec::new();
+        for k in BuiltIn::ALL {
+            for mut c in suite::fixtures(&suite::fixture_dir(), "random", k)? {
+                c.reference = reference(self, &c.tri, c.x, c.h);
+                out.push(c);
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The closed forms of `s` through one entry point.
+fn closed(s: &impl Subject, e: Entry, p: Precision, tri: &Triangle, x: Point, h: Real) -> Full {
     let ok = "suite input is valid";
-    match m {
-        Method::Analytic(Entry::Value, p) => Full {
-            m0: crate::value_with::<K>(tri, x, h, *p).expect(ok),
+    match e {
+        Entry::Value => Full {
+            m0: s.value(tri, x, h, p).expect(ok),
             ..Full::default()
         },
-        Method::Analytic(Entry::Gradient, p) => {
-            let r = crate::value_and_gradient_with::<K>(tri, x, h, *p).expect(ok);
+        Entry::Gradient => {
+            let r = s.value_and_gradient(tri, x, h, p).expect(ok);
             Full {
                 m0: r.value,
                 hg0: [r.gradient.x * h, r.gradient.y * h],
                 ..Full::default()
             }
         }
-        Method::Analytic(Entry::Full, p) => {
-            Full::from_integrals(&crate::integrate_with::<K>(tri, x, h, *p).expect(ok), h)
-        }
-        Method::Rule(r) => r.apply::<K>(tri, x, h),
-        Method::PolarGauss(n) => Full::from_reference(
-            &crate::quadrature::polar_gauss::<K>(tri, x, h, *n, None).expect(ok),
-            h,
-        ),
-        Method::Adaptive(t) => Full::from_reference(
-            &crate::quadrature::integrate::<K>(tri, x, h, *t).expect(ok),
-            h,
-        ),
-        Method::Particles(_) => particles.expect("sampled").apply::<K>(x, h),
+        Entry::Full => Full::from_integrals(&s.integrate(tri, x, h, p).expect(ok), h),
     }
 }
 
-fn time_method<K: Kernel>(
+/// The reference of a generated case: adaptive quadrature at `tol = 1e-15`.
+fn reference(s: &impl Subject, tri: &Triangle, x: Point, h: Real) -> Full {
+    let r = s
+        .adaptive(tri, x, h, 1e-15)
+        .expect("generated input is valid");
+    Full::from_reference(&r, h)
+}
+
+fn eval<S: Subject>(s: &S, m: &Method, c: &Case, particles: Option<&Particles>) -> Full {
+    let (tri, x, h) = (&c.tri, c.x, c.h);
+    let ok = "suite input is valid";
+    match m {
+        Method::Analytic(e, p) => closed(s, *e, *p, tri, x, h),
+        Method::Rule(r) => r.apply_with(s, tri, x, h),
+        Method::PolarGauss(n) => Full::from_reference(&s.polar(tri, x, h, *n).expect(ok), h),
+        Method::Adaptive(t) => Full::from_reference(&s.adaptive(tri, x, h, *t).expect(ok), h),
+        Method::Particles(_) => particles.expect("sampled").apply_with(s, x, h),
+    }
+}
+
+fn time_method<S: Subject>(
+    s: &S,
     m: &Method,
     cases: &[Case],
     particles: &[Particles],
@@ -278,118 +416,105 @@ fn time_method<K: Kernel>(
                 .iter()
                 .map(|c| BenchCase {
                     line: 0,
-                    kernel: BuiltIn::Wendland4,
+                    kernel: s.eval_kernel(),
                     tri: c.tri,
                     x: c.x,
                     h: c.h,
                 })
                 .collect();
-            time_passes(n, reps, min, || bench::pass::<K>(&bc, *e, *p))
+            time_passes(n, reps, min, || bench::pass(s, &bc, *e, *p))
         }
         Method::Rule(r) => time_passes(n, reps, min, || {
             for c in cases {
-                black_box(r.apply::<K>(black_box(&c.tri), black_box(c.x), black_box(c.h)));
+                black_box(r.apply_with(s, black_box(&c.tri), black_box(c.x), black_box(c.h)));
             }
         }),
         Method::PolarGauss(o) => time_passes(n, reps, min, || {
             for c in cases {
-                let _ = black_box(crate::quadrature::polar_gauss::<K>(
-                    black_box(&c.tri),
-                    black_box(c.x),
-                    black_box(c.h),
-                    *o,
-                    None,
-                ));
+                let _ = black_box(s.polar(black_box(&c.tri), black_box(c.x), black_box(c.h), *o));
             }
         }),
         Method::Adaptive(t) => time_passes(n, reps, min, || {
             for c in cases {
-                let _ = black_box(crate::quadrature::integrate::<K>(
-                    black_box(&c.tri),
-                    black_box(c.x),
-                    black_box(c.h),
-                    *t,
-                ));
+                let _ =
+                    black_box(s.adaptive(black_box(&c.tri), black_box(c.x), black_box(c.h), *t));
             }
         }),
         Method::Particles(_) => time_passes(n, reps, min, || {
             for (c, p) in cases.iter().zip(particles) {
-                black_box(black_box(p).apply::<K>(black_box(c.x), black_box(c.h)));
+                black_box(black_box(p).apply_with(s, black_box(c.x), black_box(c.h)));
             }
         }),
     }
 }
 
-fn measure<K: Kernel>(group: &str, m: &Method, cases: &[Case], b: &Budget) -> Row {
+fn measure<S: Subject>(s: &S, group: &str, m: &Method, cases: &[Case], b: &Budget) -> Row {
     let particles: Vec<Particles> = match m {
         Method::Particles(k) => cases
             .iter()
-            .map(|c| Particles::sample(&c.tri, c.x, c.h, c.h / f64::from(*k)))
+            .map(|c| Particles::sample(&c.tri, c.x, c.h * s.reach(), c.h / f64::from(*k)))
             .collect(),
         _ => Vec::new(),
     };
     let mut errors: Vec<Real> = cases
         .iter()
         .enumerate()
-        .map(|(i, c)| eval::<K>(m, c, particles.get(i)).error(&c.reference, m.entry()))
+        .map(|(i, c)| eval(s, m, c, particles.get(i)).error(&c.reference, m.entry()))
         .collect();
     let worst = errors.iter().copied().fold(0.0, Real::max);
     let med = median(&mut errors);
+    let (family, params) = s.label(m);
     Row {
-        kernel: K::INFO.name,
+        kernel: s.name(),
         group: group.to_string(),
-        family: m.family(),
-        params: m.params(),
+        family,
+        params,
         cases: cases.len(),
-        timing: time_method::<K>(m, cases, &particles, b),
+        timing: time_method(s, m, cases, &particles, b),
         median: med,
         worst,
     }
 }
 
-/// The measurements for kernel `K`: all methods on the `random` fixtures and on the generated
+/// The measurements for one kernel: all methods on the `random` group and on the generated
 /// suite; the closed forms per situation.
-fn kernel_rows<K: Kernel>(b: &Budget, pb: &ProgressBar) -> Result<Vec<Row>, String> {
-    let name = K::INFO.name;
+fn kernel_rows<S: Subject>(s: &S, b: &Budget, pb: &ProgressBar) -> Result<Vec<Row>, String> {
+    let name = s.name();
     pb.set_message(format!("{name}: references"));
-    let kernel = BuiltIn::from_name(name).expect("built-in");
-    let random = suite::fixtures(&suite::fixture_dir(), "random", kernel)?;
-    let generated = suite::generated::<K>(b.per_situation, 0x5eed_2d5f);
+    let random = s.random()?;
+    let generated = suite::generated_with(b.per_situation, 0x5eed_2d5f, |tri, x, h| {
+        reference(s, tri, x, h)
+    });
     let mut groups: Vec<(String, Vec<Case>, bool)> = Vec::new();
     if !random.is_empty() {
         groups.push(("random".into(), random, true));
     }
     groups.push(("situations".into(), generated.clone(), true));
-    for s in suite::SITUATIONS {
+    for sit in suite::SITUATIONS {
         let cases = generated
             .iter()
-            .filter(|c| c.situation == s)
+            .filter(|c| c.situation == sit)
             .cloned()
             .collect();
-        groups.push((s.to_string(), cases, false));
+        groups.push((sit.to_string(), cases, false));
     }
-    let methods = Method::all();
+    let methods = s.methods();
+    let selected = |all_methods: bool, m: &Method| all_methods || matches!(m, Method::Analytic(..));
+    let steps: usize = groups
+        .iter()
+        .map(|(_, _, all)| methods.iter().filter(|m| selected(*all, m)).count())
+        .sum();
+    pb.inc_length(steps as u64);
     let mut rows = Vec::new();
     for (group, cases, all_methods) in &groups {
-        for m in &methods {
-            if !*all_methods && !matches!(m, Method::Analytic(..)) {
-                continue;
-            }
-            pb.set_message(format!("{name} / {group}: {} {}", m.family(), m.params()));
-            rows.push(measure::<K>(group, m, cases, b));
+        for m in methods.iter().filter(|m| selected(*all_methods, m)) {
+            let (family, params) = s.label(m);
+            pb.set_message(format!("{name} / {group}: {family} {params}"));
+            rows.push(measure(s, group, m, cases, b));
             pb.inc(1);
         }
     }
     Ok(rows)
-}
-
-fn steps(has_random: bool) -> u64 {
-    let m = Method::all();
-    let analytic = m
-        .iter()
-        .filter(|m| matches!(m, Method::Analytic(..)))
-        .count();
-    ((1 + usize::from(has_random)) * m.len() + suite::SITUATIONS.len() * analytic) as u64
 }
 
 fn fmt_err(e: Real) -> String {
@@ -425,8 +550,8 @@ fn cpu_name() -> String {
         .unwrap_or_else(|| "unknown CPU".into())
 }
 
-/// The Markdown report.
-pub fn markdown(rows: &[Row], kernels: &[BuiltIn], quick: bool) -> String {
+/// The Markdown report; `kernels` are the names of the kernels measured, in section order.
+pub fn markdown(rows: &[Row], kernels: &[String], quick: bool) -> String {
     let mut s = String::new();
     let cmd = if quick {
         "cargo run --release -p integrals -- report --quick"
@@ -453,6 +578,21 @@ pub fn markdown(rows: &[Row], kernels: &[BuiltIn], quick: bool) -> String {
          `Δ(ℤ + ½)²` inside the triangle, carry `Δ²` each, and only those in the particle's \
          support square are summed (their generation and any neighbour search are not timed).\n"
     );
+    if kernels.iter().any(|k| k.starts_with("gaussian:")) {
+        let _ = writeln!(
+            s,
+            "The Gaussian `gaussian:C` (issue 7; `W = c²/(πh²) exp(−c²|x|²/h²)`, no support; \
+             [time against error](speed-vs-error-gaussian.svg) for `{}`): closed forms \
+             through `erf` and Owen's T (one arithmetic); triangle rules and collapsed Gauss over \
+             the whole triangle; polar Gauss of fixed angular order and adaptive polar quadrature \
+             from `quadrature::gaussian` (rays clipped to the triangle and cut where the Gaussian \
+             underflows); boundary particles summed within `x ± {GAUSSIAN_REACH}h/c` (the mass \
+             beyond is below 2e-16). References: `quadrature::gaussian::integrate` at `tol = 1e-15`, independent \
+             of the closed forms, for every group; its `random` group is the geometry of the \
+             `random` fixtures of all six compact kernels.\n",
+            Gaussian::new(GAUSSIAN_PLOT).name()
+        );
+    }
     let w4 = BuiltIn::Wendland4.info().name;
     if let (Some(full), Some(value), Some(outside), Some(r7), Some(p16)) = (
         find(rows, w4, "random", "full (Exact)"),
@@ -506,8 +646,8 @@ pub fn markdown(rows: &[Row], kernels: &[BuiltIn], quick: bool) -> String {
         );
         s.push('\n');
     }
-    for k in kernels {
-        let name = k.info().name;
+    for name in kernels {
+        let name = name.as_str();
         let _ = writeln!(s, "## `{name}`\n");
         let groups: Vec<&str> = ["random", "situations"]
             .into_iter()
@@ -518,10 +658,12 @@ pub fn markdown(rows: &[Row], kernels: &[BuiltIn], quick: bool) -> String {
                 .iter()
                 .find(|r| r.kernel == name && r.group == g)
                 .map_or(0, |r| r.cases);
-            let title = if g == "random" {
-                format!("`random` fixtures ({n} cases)")
-            } else {
+            let title = if g != "random" {
                 format!("generated situations, all five mixed ({n} cases)")
+            } else if name.starts_with("gaussian:") {
+                format!("`random` fixture geometries ({n} cases)")
+            } else {
+                format!("`random` fixtures ({n} cases)")
             };
             let _ = writeln!(s, "### {title}\n");
             let _ = writeln!(
@@ -549,25 +691,27 @@ pub fn markdown(rows: &[Row], kernels: &[BuiltIn], quick: bool) -> String {
             rule.push_str(" ---: |");
         }
         let _ = writeln!(s, "{header}\n{rule}");
-        for p in [Precision::Exact, Precision::Fast] {
-            for e in Entry::ALL {
-                let params = Method::Analytic(e, p).params();
-                let mut line = format!("| {params} |");
-                for sit in suite::SITUATIONS {
-                    match find(rows, name, sit, &params) {
-                        Some(r) => {
-                            let _ = write!(
-                                line,
-                                " {} ({}) |",
-                                fmt_ns(r.timing.median),
-                                fmt_err(r.worst)
-                            );
-                        }
-                        None => line.push_str(" – |"),
+        // The entries measured per situation, in the order of the first situation's rows.
+        let entries = rows
+            .iter()
+            .filter(|r| r.kernel == name && r.group == suite::SITUATIONS[0]);
+        for entry in entries {
+            let params = &entry.params;
+            let mut line = format!("| {params} |");
+            for sit in suite::SITUATIONS {
+                match find(rows, name, sit, params) {
+                    Some(r) => {
+                        let _ = write!(
+                            line,
+                            " {} ({}) |",
+                            fmt_ns(r.timing.median),
+                            fmt_err(r.worst)
+                        );
                     }
+                    None => line.push_str(" – |"),
                 }
-                let _ = writeln!(s, "{line}");
             }
+            let _ = writeln!(s, "{line}");
         }
         s.push('\n');
     }
@@ -590,12 +734,13 @@ pub fn curves(rows: &[Row], kernel: &str, group: &str) -> Vec<plot::Curve> {
     out
 }
 
-/// Runs the whole report and writes `speed-vs-error.{md,svg}` into `opts.out`. Returns the
-/// rows measured.
+/// Runs the whole report and writes `speed-vs-error.{md,svg}` and
+/// `speed-vs-error-gaussian.svg` into `opts.out`. Returns the rows measured.
 pub fn run(opts: &Options) -> Result<Vec<Row>, String> {
-    let (kernels, budget) = if opts.quick {
+    let (kernels, gaussians, budget) = if opts.quick {
         (
             vec![BuiltIn::Wendland4, BuiltIn::Cubic],
+            vec![GAUSSIAN_PLOT],
             Budget {
                 per_situation: 12,
                 repeats: 5,
@@ -605,6 +750,7 @@ pub fn run(opts: &Options) -> Result<Vec<Row>, String> {
     } else {
         (
             BuiltIn::ALL.to_vec(),
+            GAUSSIAN_C.to_vec(),
             Budget {
                 per_situation: 40,
                 repeats: 9,
@@ -613,8 +759,9 @@ pub fn run(opts: &Options) -> Result<Vec<Row>, String> {
         )
     };
     let has_random = suite::fixture_dir().join("cases.jsonl").exists();
+    // Each kernel adds its steps to the bar once it knows its groups.
     let pb = if opts.progress {
-        ProgressBar::new(steps(has_random) * kernels.len() as u64)
+        ProgressBar::new(0)
     } else {
         ProgressBar::hidden()
     };
@@ -623,16 +770,23 @@ pub fn run(opts: &Options) -> Result<Vec<Row>, String> {
             .map_err(|e| e.to_string())?,
     );
     let mut rows = Vec::new();
+    let mut names = Vec::new();
     for k in &kernels {
-        rows.extend(with_builtin!(*k, K => kernel_rows::<K>(&budget, &pb))?);
+        names.push(k.info().name.to_string());
+        rows.extend(with_builtin!(*k, K => kernel_rows(&Compact::<K>::default(), &budget, &pb))?);
+    }
+    for &c in &gaussians {
+        let g = Gaussian::new(c);
+        names.push(g.name());
+        rows.extend(kernel_rows(&g, &budget, &pb)?);
     }
     pb.finish_and_clear();
     std::fs::create_dir_all(&opts.out).map_err(|e| format!("{}: {e}", opts.out.display()))?;
     let md = opts.out.join("speed-vs-error.md");
-    std::fs::write(&md, markdown(&rows, &kernels, opts.quick))
+    std::fs::write(&md, markdown(&rows, &names, opts.quick))
         .map_err(|e| format!("{}: {e}", md.display()))?;
-    let w4 = BuiltIn::Wendland4.info().name;
     let group = if has_random { "random" } else { "situations" };
+    let w4 = BuiltIn::Wendland4.info().name;
     let title = format!("wendland4, {group} cases: time against median error");
     plot::write_svg(
         &opts.out.join("speed-vs-error.svg"),
@@ -640,5 +794,54 @@ pub fn run(opts: &Options) -> Result<Vec<Row>, String> {
         &curves(&rows, w4, group),
         1e-17,
     )?;
+    let g = Gaussian::new(GAUSSIAN_PLOT).name();
+    let title = format!("{g}, {group} cases: time against median error");
+    plot::write_svg(
+        &opts.out.join("speed-vs-error-gaussian.svg"),
+        &title,
+        &curves(&rows, &g, group),
+        1e-17,
+    )?;
     Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gaussian_rows_are_measured_against_its_reference() {
+        let b = Budget {
+            per_situation: 3,
+            repeats: 1,
+            min_sample: Duration::ZERO,
+        };
+        let g = Gaussian::new(2.5);
+        let rows = kernel_rows(&g, &b, &ProgressBar::hidden()).unwrap();
+        let situations: Vec<&Row> = rows.iter().filter(|r| r.group == "situations").collect();
+        assert_eq!(situations.len(), Method::gaussian().len());
+        for r in &rows {
+            assert_eq!(r.kernel, "gaussian:2.5");
+            assert!(r.timing.median > 0.0 && r.worst.is_finite(), "{r:?}");
+            if r.family.starts_with("closed form") {
+                assert!(r.worst < 1e-14, "{r:?}");
+            }
+        }
+        let row = |params: &str| {
+            situations
+                .iter()
+                .find(|r| r.params == params)
+                .copied()
+                .unwrap()
+        };
+        assert!(row("order 32").worst < 1e-12);
+        assert!(row("tol 1e-10").worst < 1e-12);
+        // Boundary particles converge (slowly) to the reference too.
+        assert!(row("Δ = h/16").median < row("Δ = h/4").median);
+        let md = markdown(&rows, &[g.name()], true);
+        assert!(
+            md.contains("## `gaussian:2.5`") && md.contains("| value |"),
+            "{md}"
+        );
+    }
 }

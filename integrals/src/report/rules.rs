@@ -7,13 +7,60 @@
 //! ```text
 //! Vᵢ  ≈ Σ_k ω_k λᵢ(u_k) w(|u_k|)          h·Gᵢ ≈ Σ_k ω_k λᵢ(u_k) (−w'(|u_k|)) u_k/|u_k|
 //! ```
-//! with the generated point values [`Kernel::w`], [`Kernel::dw`].
+//! with the point values of a [`PointKernel`]: the generated [`Kernel::w`], [`Kernel::dw`] of a
+//! compact kernel ([`Compact`]), or [`Gaussian::w`], [`Gaussian::dw`].
 
 use super::Full;
 use crate::kernel::Kernel;
+use crate::kernels::Gaussian;
 use crate::math::{Point, Real};
 use crate::quadrature::gauss_legendre;
 use crate::Triangle;
+use std::marker::PhantomData;
+
+/// A kernel by its point values in the normalised frame `u = (x' − x)/h`.
+pub trait PointKernel {
+    /// `|u|` from which on the kernel is zero (`1` for a compact kernel, `∞` for the Gaussian).
+    fn support(&self) -> Real;
+    /// `w(|u|)` (times `h²`).
+    fn w(&self, r: Real) -> Real;
+    /// `w'(|u|)`.
+    fn dw(&self, r: Real) -> Real;
+}
+
+/// A compact kernel `K` as a [`PointKernel`] (its generated point values).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Compact<K>(PhantomData<K>);
+
+impl<K: Kernel> PointKernel for Compact<K> {
+    #[inline]
+    fn support(&self) -> Real {
+        1.0
+    }
+    #[inline]
+    fn w(&self, r: Real) -> Real {
+        K::w(r)
+    }
+    #[inline]
+    fn dw(&self, r: Real) -> Real {
+        K::dw(r)
+    }
+}
+
+impl PointKernel for Gaussian {
+    #[inline]
+    fn support(&self) -> Real {
+        Real::INFINITY
+    }
+    #[inline]
+    fn w(&self, r: Real) -> Real {
+        Gaussian::w(self, r)
+    }
+    #[inline]
+    fn dw(&self, r: Real) -> Real {
+        Gaussian::dw(self, r)
+    }
+}
 
 /// A quadrature rule on the reference triangle: barycentric points and weights summing to 1.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,13 +140,18 @@ impl TriangleRule {
 
     /// Applies the rule over the whole triangle (no clipping at the support circle).
     pub fn apply<K: Kernel>(&self, tri: &Triangle, x: Point, h: Real) -> Full {
+        self.apply_with(&Compact::<K>::default(), tri, x, h)
+    }
+
+    /// [`TriangleRule::apply`] for any [`PointKernel`].
+    pub fn apply_with(&self, k: &impl PointKernel, tri: &Triangle, x: Point, h: Real) -> Full {
         let inv_h = 1.0 / h;
         let [a, b, c] = tri.vertices.map(|v| (v - x) * inv_h);
         let area = 0.5 * (b - a).perp(&(c - a)).abs();
         let mut out = Full::default();
         for (l, w) in self.points.iter().zip(&self.weights) {
             let u = a * l[0] + b * l[1] + c * l[2];
-            accumulate::<K>(&mut out, [u.x, u.y], l, w * area);
+            accumulate(k, &mut out, [u.x, u.y], l, w * area);
         }
         out.finish()
     }
@@ -107,14 +159,14 @@ impl TriangleRule {
 
 /// Adds one weighted point `u` (normalised frame) with barycentric weights `l`.
 #[inline]
-fn accumulate<K: Kernel>(out: &mut Full, u: [Real; 2], l: &[Real; 3], weight: Real) {
+fn accumulate(k: &impl PointKernel, out: &mut Full, u: [Real; 2], l: &[Real; 3], weight: Real) {
     let r = (u[0] * u[0] + u[1] * u[1]).sqrt();
-    if r >= 1.0 {
+    if r >= k.support() {
         return;
     }
-    let w = K::w(r) * weight;
+    let w = k.w(r) * weight;
     let (gx, gy) = if r > 0.0 {
-        let f = -K::dw(r) * weight / r;
+        let f = -k.dw(r) * weight / r;
         (f * u[0], f * u[1])
     } else {
         (0.0, 0.0)
@@ -127,7 +179,8 @@ fn accumulate<K: Kernel>(out: &mut Full, u: [Real; 2], l: &[Real; 3], weight: Re
 }
 
 /// Boundary particles of one (particle, triangle) pair: the points of the grid `Δ·(ℤ + ½)²`
-/// (absolute coordinates) inside the triangle and within the support square of the particle,
+/// (absolute coordinates) inside the triangle and within the support square of the particle
+/// (for the Gaussian: a square beyond which it is negligible),
 /// each carrying the area `Δ²` and its barycentric coordinates. Built once per pair, outside
 /// any timing (a code with boundary particles stores them; neighbour search is not timed).
 #[derive(Debug, Clone, PartialEq)]
@@ -141,17 +194,18 @@ pub struct Particles {
 }
 
 impl Particles {
-    /// Samples `tri` with spacing `delta` near the particle `x` of support `h`.
-    pub fn sample(tri: &Triangle, x: Point, h: Real, delta: Real) -> Self {
+    /// Samples `tri` with spacing `delta` within the square `x ± reach` about the particle
+    /// (`reach = h` for a compact kernel of support `h`).
+    pub fn sample(tri: &Triangle, x: Point, reach: Real, delta: Real) -> Self {
         let [a, b, c] = tri.vertices;
         let d2 = (b - a).perp(&(c - a));
         let mut points = Vec::new();
         let mut lambda = Vec::new();
         if d2 != 0.0 {
-            let lo_x = a.x.min(b.x).min(c.x).max(x.x - h);
-            let hi_x = a.x.max(b.x).max(c.x).min(x.x + h);
-            let lo_y = a.y.min(b.y).min(c.y).max(x.y - h);
-            let hi_y = a.y.max(b.y).max(c.y).min(x.y + h);
+            let lo_x = a.x.min(b.x).min(c.x).max(x.x - reach);
+            let hi_x = a.x.max(b.x).max(c.x).min(x.x + reach);
+            let lo_y = a.y.min(b.y).min(c.y).max(x.y - reach);
+            let hi_y = a.y.max(b.y).max(c.y).min(x.y + reach);
             if lo_x <= hi_x && lo_y <= hi_y {
                 let (i0, i1) = ((lo_x / delta - 0.5).floor(), (hi_x / delta - 0.5).ceil());
                 let (j0, j1) = ((lo_y / delta - 0.5).floor(), (hi_y / delta - 0.5).ceil());
@@ -182,12 +236,17 @@ impl Particles {
 
     /// The SPH sums over the particles.
     pub fn apply<K: Kernel>(&self, x: Point, h: Real) -> Full {
+        self.apply_with(&Compact::<K>::default(), x, h)
+    }
+
+    /// [`Particles::apply`] for any [`PointKernel`].
+    pub fn apply_with(&self, k: &impl PointKernel, x: Point, h: Real) -> Full {
         let inv_h = 1.0 / h;
         let weight = self.area * inv_h * inv_h;
         let mut out = Full::default();
         for (p, l) in self.points.iter().zip(&self.lambda) {
             let u = [(p[0] - x.x) * inv_h, (p[1] - x.y) * inv_h];
-            accumulate::<K>(&mut out, u, l, weight);
+            accumulate(k, &mut out, u, l, weight);
         }
         out.finish()
     }

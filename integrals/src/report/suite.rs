@@ -1,6 +1,8 @@
 //! The fixed, seeded suite of the speed-versus-error report: generated cases in five geometric
-//! situations (references by [`crate::quadrature::integrate`] at `tol = 1e-15`), and the
-//! `random` category of the repository's 25-digit fixtures (`tests/data`), when present.
+//! situations relative to the support radius `h` (references by adaptive quadrature at
+//! `tol = 1e-15`: [`crate::quadrature::integrate`], or [`crate::quadrature::gaussian::integrate`]
+//! for the Gaussian), and the `random` category of the repository's 25-digit fixtures
+//! (`tests/data`), when present.
 
 use super::Full;
 use crate::kernel::Kernel;
@@ -171,19 +173,31 @@ pub fn geometries(situation: &str, n: usize, seed: u64) -> Vec<(Triangle, Point,
 /// `per_situation` generated cases of every situation for kernel `K`, with references from the
 /// adaptive quadrature at `tol = 1e-15`. Same seed, same cases.
 pub fn generated<K: Kernel>(per_situation: usize, seed: u64) -> Vec<Case> {
+    generated_with(per_situation, seed, |tri, x, h| {
+        let r =
+            crate::quadrature::integrate::<K>(tri, x, h, 1e-15).expect("generated input is valid");
+        Full::from_reference(&r, h)
+    })
+}
+
+/// `per_situation` generated cases of every situation, with references from `reference`. Same
+/// seed, same geometries (whatever the kernel).
+pub fn generated_with(
+    per_situation: usize,
+    seed: u64,
+    reference: impl Fn(&Triangle, Point, Real) -> Full,
+) -> Vec<Case> {
     let mut out = Vec::new();
     for (k, situation) in SITUATIONS.iter().enumerate() {
         let mut rng = Rng::new(seed ^ (0x5bd1_e995 * (k as u64 + 1)));
         for _ in 0..per_situation {
             let (tri, x, h) = generate(situation, &mut rng);
-            let r = crate::quadrature::integrate::<K>(&tri, x, h, 1e-15)
-                .expect("generated input is valid");
             out.push(Case {
                 situation,
                 tri,
                 x,
                 h,
-                reference: Full::from_reference(&r, h),
+                reference: reference(&tri, x, h),
             });
         }
     }
