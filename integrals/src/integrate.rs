@@ -12,6 +12,7 @@ use crate::geometry::{classify, Situation, Triangle};
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
 use crate::scalar::Scalar;
+use crate::small_element;
 
 /// All integrals of one particle against one triangle: barycentric value and gradient weights.
 ///
@@ -178,73 +179,6 @@ pub enum Precision {
     Fast,
 }
 
-/// Largest ratio `diameter / distance` for which a triangle is integrated directly.
-const SMALL_ELEMENT: f64 = 0.01;
-
-/// The locally accurate form for small elements (DESIGN.md §3, tiny triangles):
-/// `(Vᵢ, h·Gᵢ)` by a collapsed (Duffy) 12×12 Gauss–Legendre product rule in double-double,
-/// for a triangle whose diameter is at most [`SMALL_ELEMENT`] of its distance from the
-/// particle and that lies within one zone (no support or breakpoint circle crosses it).
-///
-/// There the integrand is analytic, its nearest singularity (the branch of `|u|`) at least
-/// 100 diameters away, so the rule converges like `100^(−24)`; the barycentric weights are the
-/// rule's own barycentric coordinates, so nothing cancels. The edge reduction would instead
-/// subtract O(size) edge terms down to an O(size²) result, and recombine `αᵢ M0 + βᵢ·M1`
-/// with `βᵢ ~ 1/size`, losing about `3·log₁₀(1/size)` digits.
-fn small_element<K: Kernel>(n: &Normalized) -> Option<([DD; 3], [[DD; 2]; 3])> {
-    let u = &n.u;
-    let diam = n
-        .w_dd
-        .iter()
-        .map(|w| w[0].to_f64().hypot(w[1].to_f64()))
-        .fold(0.0, f64::max);
-    let r_min = (0..3)
-        .map(|i| crate::geometry::segment_distance2(u[i], u[(i + 1) % 3]).sqrt())
-        .fold(f64::INFINITY, f64::min);
-    let r_max = u.iter().map(|p| p.coords.norm()).fold(0.0, f64::max);
-    if diam.is_nan() || diam > SMALL_ELEMENT * r_min {
-        return None;
-    }
-    let zone_of = |r: f64| K::BREAKPOINTS.iter().position(|&b| r < b);
-    let zone = zone_of(r_min)?;
-    if zone_of(r_max) != Some(zone) {
-        return None;
-    }
-    let (u0, w) = (n.u_dd[0], n.w_dd);
-    let e1 = w[0];
-    let e2 = [-w[2][0], -w[2][1]];
-    let area2 = (e1[0] * e2[1] - e1[1] * e2[0]).abs();
-    let nodes = crate::edge::gauss_legendre_dd();
-    let half = DD::from_f64(0.5);
-    let mut v = [DD::ZERO; 3];
-    let mut g = [[DD::ZERO; 2]; 3];
-    for &(xa, wa) in nodes {
-        let xi = (xa + DD::ONE) * half;
-        for &(xb, wb) in nodes {
-            let eta = (xb + DD::ONE) * half;
-            let l1 = xi * (DD::ONE - eta);
-            let l2 = xi * eta;
-            let l0 = DD::ONE - xi;
-            let p = [
-                u0[0] + l1 * e1[0] + l2 * e2[0],
-                u0[1] + l1 * e1[1] + l2 * e2[1],
-            ];
-            let rho = (p[0] * p[0] + p[1] * p[1]).sqrt();
-            let [wv, dw] = K::shape(zone, rho);
-            let weight = wa * wb * xi * area2 * DD::from_f64(0.25);
-            let fv = weight * wv;
-            // h∇ₓW = −w'(|u|) u/|u| in normalised coordinates.
-            let fg = -(weight * dw) / rho;
-            for (i, l) in [l0, l1, l2].into_iter().enumerate() {
-                v[i] = v[i] + fv * l;
-                g[i][0] = g[i][0] + fg * l * p[0];
-                g[i][1] = g[i][1] + fg * l * p[1];
-            }
-        }
-    }
-    Some((v, g))
-}
-
 /// The primitives in scalar type `T` (`DD` or `f64`), `None` when every integral is zero.
 fn primitives_in<K: Kernel, T: Scalar>(
     n: &Option<Normalized>,
@@ -302,7 +236,7 @@ pub fn value_with<K: Kernel>(
     precision: Precision,
 ) -> Result<Real, IntegralError> {
     let n = normalize(tri, x, h)?;
-    if let Some((v, _)) = n.as_ref().and_then(small_element::<K>) {
+    if let Some((v, _)) = n.as_ref().and_then(small_element::integrate::<K>) {
         return Ok((v[0] + v[1] + v[2]).to_f64());
     }
     Ok(primitives::<K>(&n, Terms::VALUE, precision).map_or(0.0, |p| p.m0.to_f64()))
@@ -341,6 +275,13 @@ fn value_and_gradient_inner<K: Kernel>(
     precision: Precision,
 ) -> Result<ValueGradient, IntegralError> {
     let n = normalize(tri, x, h)?;
+    if let Some((v, g)) = n.as_ref().and_then(small_element::integrate::<K>) {
+        let sum = |c: usize| (g[0][c] + g[1][c] + g[2][c]).to_f64() / h;
+        return Ok(ValueGradient {
+            value: (v[0] + v[1] + v[2]).to_f64(),
+            gradient: Vector::new(sum(0), sum(1)),
+        });
+    }
     Ok(
         match primitives::<K>(&n, Terms::VALUE_GRADIENT, precision) {
             None => ValueGradient {
@@ -399,7 +340,7 @@ fn integrate_inner<K: Kernel>(
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
     let n = normalize(tri, x, h)?;
-    if let Some((v, g)) = n.as_ref().and_then(small_element::<K>) {
+    if let Some((v, g)) = n.as_ref().and_then(small_element::integrate::<K>) {
         let sum = |c: usize| (g[0][c] + g[1][c] + g[2][c]).to_f64() / h;
         return Ok(TriangleIntegrals {
             v: v.map(DD::to_f64),

@@ -96,8 +96,8 @@ fn outside_is_exactly_zero() {
     }
 }
 
-/// Relative accuracy where the answer is not tiny: scaled error ≤ 1e-12 on the categories
-/// whose answers are well above the 1e-20 floor.
+/// Relative accuracy: scaled error ≤ 1e-12 (tiny triangles included: the small-element forms
+/// are right to their own size, or to 1e-32 absolute below the 1e-20 floor).
 #[test]
 fn scaled_error_on_well_sized_answers() {
     let t = table();
@@ -115,6 +115,7 @@ fn scaled_error_on_well_sized_answers() {
         "origin_on_edge",
         "origin_near_edge",
         "vertex_on_circle",
+        "tiny",
     ] {
         for ((c, k), (_, e)) in &t {
             if c == cat {
