@@ -20,6 +20,8 @@ pub struct BoundaryMesh {
     pub surface: Vec<[bool; 3]>,
     /// Which solid each triangle belongs to.
     pub solid: Vec<usize>,
+    /// Bounding box of each triangle, `[min x, min y, max x, max y]`.
+    pub bbox: Vec<[f64; 4]>,
 }
 
 impl BoundaryMesh {
@@ -55,14 +57,32 @@ impl BoundaryMesh {
                 })
             })
             .collect();
-        let corners = triangles.iter().map(|t| t.vertices).collect();
+        let corners: Vec<[P2; 3]> = triangles.iter().map(|t| t.vertices).collect();
+        let bbox = corners
+            .iter()
+            .map(|c| {
+                let (lo, hi) = geometry::bbox(c);
+                [lo.x, lo.y, hi.x, hi.y]
+            })
+            .collect();
         BoundaryMesh {
             vertices,
             tris,
             corners,
             surface,
             solid: triangles.iter().map(|t| t.solid).collect(),
+            bbox,
         }
+    }
+
+    /// Whether triangle `t`'s bounding box comes closer than `r` to `p` (a cheap test before
+    /// the exact distance).
+    #[inline]
+    pub fn bbox_within(&self, t: usize, p: P2, r: f64) -> bool {
+        let b = &self.bbox[t];
+        let dx = (b[0] - p.x).max(p.x - b[2]).max(0.0);
+        let dy = (b[1] - p.y).max(p.y - b[3]).max(0.0);
+        dx * dx + dy * dy < r * r
     }
 
     /// The closest point on the solid's surface among the surface edges of `candidates`
@@ -111,17 +131,11 @@ pub struct MlsTerm {
     pub c: f64,
 }
 
-/// Linear MLS extrapolation weights (Band et al. 2018) at `xb` from samples `(j, x_j − xb, w_j)`,
-/// `w_j = W(|x_j − xb|) · V_j`: the coefficients `c_j` with `p(xb) ≈ Σ c_j p_j` of the weighted
-/// least-squares plane `p(x) = a + b·(x − xb)`. Falls back to Shepard weights `w_j / Σ w` when the
-/// samples do not determine a plane (fewer than three, nearly collinear). `h` scales the offsets.
-pub fn mls_coefficients(samples: &[(u32, V2, f64)], h: f64, out: &mut Vec<MlsTerm>) {
-    out.clear();
-    let sw: f64 = samples.iter().map(|s| s.2).sum();
-    if samples.is_empty() || sw <= 0.0 {
-        return;
-    }
-    let inv_h = 1.0 / h;
+/// The weighted moment matrix of the samples (offsets in units of `h`) and its inverse, by
+/// cofactors: `(C, 1/det)` with `C` the symmetric cofactor matrix `[c00, c01, c02, c11, c12,
+/// c22]`; `None` when the samples do not determine a plane (fewer than three, nearly
+/// collinear).
+fn mls_inverse(samples: &[(u32, V2, f64)], inv_h: f64) -> Option<([f64; 6], f64)> {
     let (mut a00, mut a01, mut a02, mut a11, mut a12, mut a22) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     for &(_, d, w) in samples {
         let (dx, dy) = (d.x * inv_h, d.y * inv_h);
@@ -132,25 +146,58 @@ pub fn mls_coefficients(samples: &[(u32, V2, f64)], h: f64, out: &mut Vec<MlsTer
         a12 += w * dx * dy;
         a22 += w * dy * dy;
     }
-    // First row of the inverse of the symmetric 3 × 3 moment matrix (cofactors).
-    let c00 = a11 * a22 - a12 * a12;
-    let c01 = a02 * a12 - a01 * a22;
-    let c02 = a01 * a12 - a02 * a11;
-    let det = a00 * c00 + a01 * c01 + a02 * c02;
+    let c = [
+        a11 * a22 - a12 * a12,
+        a02 * a12 - a01 * a22,
+        a01 * a12 - a02 * a11,
+        a00 * a22 - a02 * a02,
+        a01 * a02 - a00 * a12,
+        a00 * a11 - a01 * a01,
+    ];
+    let det = a00 * c[0] + a01 * c[1] + a02 * c[2];
     let scale = a00 * a11 * a22;
-    if samples.len() >= 3 && scale > 0.0 && det > 0.05 * scale {
-        let inv = 1.0 / det;
-        for &(j, d, w) in samples {
+    (samples.len() >= 3 && scale > 0.0 && det > 0.05 * scale).then(|| (c, 1.0 / det))
+}
+
+/// One term of a linear MLS fit: `p(xb + h d) ≈ Σ_j (c[0] + c[1] d.x + c[2] d.y) p_j`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MlsPlaneTerm {
+    /// Particle index.
+    pub j: u32,
+    /// Coefficients of the value and of the two components of `h ∇p` at `xb`.
+    pub c: [f64; 3],
+}
+
+/// Linear MLS extrapolation (Band et al. 2018) around `xb` from samples `(j, x_j − xb, w_j)`,
+/// `w_j = W(|x_j − xb|) · V_j`: the weighted least-squares plane `p(x) = a + b·(x − xb)` as
+/// coefficients, `p(xb + h d) ≈ Σ_j (c₀ + c₁ d.x + c₂ d.y) p_j`, so one fit gives the pressure
+/// at every point near `xb` (`c₀` alone: at `xb`). Falls back to Shepard weights `w_j / Σ w`
+/// (no gradient) when the samples do not determine a plane (fewer than three, nearly
+/// collinear). `h` scales the offsets.
+pub fn mls_plane(samples: &[(u32, V2, f64)], h: f64, out: &mut Vec<MlsPlaneTerm>) {
+    out.clear();
+    let sw: f64 = samples.iter().map(|s| s.2).sum();
+    if samples.is_empty() || sw <= 0.0 {
+        return;
+    }
+    let inv_h = 1.0 / h;
+    match mls_inverse(samples, inv_h) {
+        Some((c, inv)) => out.extend(samples.iter().map(|&(j, d, w)| {
             let (dx, dy) = (d.x * inv_h, d.y * inv_h);
-            out.push(MlsTerm {
+            let f = w * inv;
+            MlsPlaneTerm {
                 j,
-                c: w * (c00 + c01 * dx + c02 * dy) * inv,
-            });
-        }
-    } else {
-        for &(j, _, w) in samples {
-            out.push(MlsTerm { j, c: w / sw });
-        }
+                c: [
+                    f * (c[0] + c[1] * dx + c[2] * dy),
+                    f * (c[1] + c[3] * dx + c[4] * dy),
+                    f * (c[2] + c[4] * dx + c[5] * dy),
+                ],
+            }
+        })),
+        None => out.extend(samples.iter().map(|&(j, _, w)| MlsPlaneTerm {
+            j,
+            c: [w / sw, 0.0, 0.0],
+        })),
     }
 }
 
@@ -159,7 +206,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn mls_reproduces_a_plane() {
+    fn mls_plane_reproduces_a_plane_away_from_its_centre() {
         // Samples on one side of the point, as at a wall.
         let mut samples = Vec::new();
         for i in 0..5 {
@@ -169,10 +216,16 @@ mod tests {
             }
         }
         let mut terms = Vec::new();
-        mls_coefficients(&samples, 1.0, &mut terms);
+        mls_plane(&samples, 2.0, &mut terms);
         let p = |d: V2| 2.0 + 0.5 * d.x - 3.0 * d.y;
-        let est: f64 = terms.iter().map(|t| t.c * p(samples[t.j as usize].1)).sum();
-        assert!((est - 2.0).abs() < 1e-12, "{est}");
+        for at in [V2::zeros(), V2::new(0.7, -0.2), V2::new(-1.0, 0.0)] {
+            // `at` is in units of h = 2.
+            let est: f64 = terms
+                .iter()
+                .map(|t| (t.c[0] + t.c[1] * at.x + t.c[2] * at.y) * p(samples[t.j as usize].1))
+                .sum();
+            assert!((est - p(at * 2.0)).abs() < 1e-12, "{at:?}: {est}");
+        }
     }
 
     #[test]

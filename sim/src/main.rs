@@ -45,6 +45,9 @@ enum Command {
         /// Override the boundary triangle size (in particle spacings).
         #[arg(long)]
         triangle_size: Option<f64>,
+        /// Override the support radius h (in particle spacings).
+        #[arg(long)]
+        support: Option<f64>,
         /// Do not write VTK files.
         #[arg(long)]
         no_vtk: bool,
@@ -92,6 +95,7 @@ fn overrides(
     end_time: Option<f64>,
     spacing: Option<f64>,
     triangle_size: Option<f64>,
+    support: Option<f64>,
 ) -> Result<Overrides, String> {
     let model = match model {
         Some(m) => Some(BoundaryModel::from_name(&m).ok_or_else(|| {
@@ -118,6 +122,7 @@ fn overrides(
         end_time,
         spacing,
         triangle_size,
+        support,
     })
 }
 
@@ -196,11 +201,20 @@ fn main() -> ExitCode {
             end_time,
             spacing,
             triangle_size,
+            support,
             no_vtk,
             no_frames,
             no_progress,
         } => {
-            let ov = match overrides(quick, model, kernel, end_time, spacing, triangle_size) {
+            let ov = match overrides(
+                quick,
+                model,
+                kernel,
+                end_time,
+                spacing,
+                triangle_size,
+                support,
+            ) {
                 Ok(o) => o,
                 Err(e) => {
                     eprintln!("error: {e}");
@@ -219,6 +233,9 @@ fn main() -> ExitCode {
             opts.vtk = !no_vtk;
             opts.frames = !no_frames;
             opts.progress = !no_progress;
+            if s.name == "hydrostatic" {
+                opts.probes = sim::validate::floor_probes(&s);
+            }
             eprintln!(
                 "running {} ({} particles, spacing {} m, h = {} m, kernel {}, model {}) into {}",
                 s.name,
@@ -229,8 +246,8 @@ fn main() -> ExitCode {
                 s.model.name(),
                 out.display()
             );
-            match sim::run::run(&s, &opts) {
-                Ok(sum) => {
+            match sim::run::run_full(&s, &opts) {
+                Ok((sum, state)) => {
                     println!(
                         "{}: {} particles, {} steps, t = {:.4} s in {:.1} s ({:.3e} particle-steps/s); density error mean {:.3e} max {:.3e}; penetrations {}{}",
                         sum.scene,
@@ -246,6 +263,9 @@ fn main() -> ExitCode {
                             .map(|d| format!("; front deviation from Martin & Moyce {:.1} %", 100.0 * d))
                             .unwrap_or_default()
                     );
+                    if s.name == "hydrostatic" {
+                        println!("{}", sim::validate::hydrostatic(&s, &state));
+                    }
                     ExitCode::SUCCESS
                 }
                 Err(e) => {

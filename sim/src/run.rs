@@ -30,6 +30,10 @@ pub struct RunOptions {
     pub frames: bool,
     /// Frame width in pixels.
     pub frame_width: usize,
+    /// Points (on a wall) where the boundary pressure, the MLS extrapolation of the fluid
+    /// pressures the walls use, is averaged over `t ≥ statistics_from` into
+    /// [`FinalState::probe_pressure`].
+    pub probes: Vec<crate::geometry::P2>,
 }
 
 impl RunOptions {
@@ -41,6 +45,7 @@ impl RunOptions {
             vtk: true,
             frames: true,
             frame_width: 800,
+            probes: Vec::new(),
         }
     }
 }
@@ -94,6 +99,11 @@ pub struct Summary {
     pub mean_divergence_iterations: f64,
     /// Steps in which a solver stopped at its iteration cap.
     pub iteration_cap_hits: usize,
+    /// Average number of particle-triangle pairs within `h` per step (each one boundary
+    /// integral; zero for `mirror`, which keeps only the sums).
+    pub mean_boundary_contacts: f64,
+    /// Average number of particles with a wall within `h` per step.
+    pub mean_wall_particles: f64,
     /// Dam breaks: `[T, Z]` at every output, `T = t √(2g/a)`, `Z = front / a`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub front: Option<Vec<[f64; 2]>>,
@@ -148,6 +158,9 @@ pub struct FinalState {
     pub wall_dist: Vec<f64>,
     /// Pressure of each particle averaged over the steps with `t ≥ statistics_from`.
     pub mean_pressure: Vec<f64>,
+    /// The MLS boundary pressure at each of [`RunOptions::probes`], averaged over the steps
+    /// with `t ≥ statistics_from`.
+    pub probe_pressure: Vec<f64>,
 }
 
 /// [`run`], also returning the final particle state.
@@ -265,6 +278,8 @@ struct Stats {
     density_iterations: usize,
     divergence_iterations: usize,
     cap_hits: usize,
+    contacts: usize,
+    wall_particles: usize,
 }
 
 fn run_with<K: Kernel>(
@@ -319,6 +334,7 @@ fn run_with<K: Kernel>(
 
     let mut stats = Stats::default();
     let mut pressure_sum = vec![0.0; sim.len()];
+    let mut probe_sum = vec![0.0; opts.probes.len()];
     let mut fronts: Vec<[f64; 2]> = Vec::new();
     let mut last = Default::default();
     let diag = |sim: &Sim<K>, last: &crate::solver::StepStats| {
@@ -367,6 +383,9 @@ fn run_with<K: Kernel>(
         stats.density_iterations += last.density_iterations;
         stats.divergence_iterations += last.divergence_iterations;
         stats.cap_hits += last.hit_iteration_cap as usize;
+        let (pairs, near) = sim.contact_count();
+        stats.contacts += pairs;
+        stats.wall_particles += near;
         if sim.time >= scene.statistics_from - eps {
             let (mean, max) = sim.density_error();
             stats.mean_sum += mean;
@@ -375,6 +394,11 @@ fn run_with<K: Kernel>(
             // Time-averaged pressure per particle (by original index).
             for ((id, k), r) in sim.id.iter().zip(&sim.kappa).zip(&sim.rho) {
                 pressure_sum[*id as usize] += k * r * r;
+            }
+            if !opts.probes.is_empty() {
+                for (s, p) in probe_sum.iter_mut().zip(sim.mls_pressure(&opts.probes)) {
+                    *s += p;
+                }
             }
         }
         if sim.time >= t_out - eps {
@@ -423,6 +447,8 @@ fn run_with<K: Kernel>(
         mean_density_iterations: stats.density_iterations as f64 / steps,
         mean_divergence_iterations: stats.divergence_iterations as f64 / steps,
         iteration_cap_hits: stats.cap_hits,
+        mean_boundary_contacts: stats.contacts as f64 / steps,
+        mean_wall_particles: stats.wall_particles as f64 / steps,
         front: scene.dam_break.map(|_| fronts.clone()),
         front_deviation,
     };
@@ -445,8 +471,39 @@ fn run_with<K: Kernel>(
                     .iter()
                     .map(|id| pressure_sum[*id as usize] / stats.samples.max(1) as f64)
                     .collect(),
+                probe_pressure: probe_sum
+                    .iter()
+                    .map(|s| s / stats.samples.max(1) as f64)
+                    .collect(),
             };
+            let path = out.join("final.csv");
+            io(&path, write_final(&path, &state))?;
             Ok((summary, state))
         }
     }
+}
+
+/// `final.csv`: the particles at the end of the run, one row each.
+fn write_final(path: &Path, s: &FinalState) -> std::io::Result<()> {
+    let mut f = std::io::BufWriter::new(fs::File::create(path)?);
+    writeln!(
+        f,
+        "x,y,vx,vy,density,pressure,mean_pressure,mass,wall_distance"
+    )?;
+    for i in 0..s.x.len() {
+        writeln!(
+            f,
+            "{},{},{},{},{},{},{},{},{}",
+            s.x[i].x,
+            s.x[i].y,
+            s.v[i].x,
+            s.v[i].y,
+            s.rho[i],
+            s.pressure[i],
+            s.mean_pressure[i],
+            s.mass[i],
+            s.wall_dist[i]
+        )?;
+    }
+    f.flush()
 }

@@ -216,6 +216,8 @@ struct SolverFile {
     max_iterations: Spanned<i64>,
     #[serde(default = "d_relax")]
     relaxation: Spanned<f64>,
+    #[serde(default = "zero")]
+    momentum: Spanned<f64>,
     max_dt: Option<Spanned<f64>>,
 }
 
@@ -244,6 +246,7 @@ impl Default for SolverFile {
             divergence_tolerance: d_div(),
             max_iterations: d_iter(),
             relaxation: d_relax(),
+            momentum: zero(),
             max_dt: None,
         }
     }
@@ -257,6 +260,8 @@ struct RunFile {
     quick_end_time: Option<Spanned<f64>>,
     #[serde(default = "zero")]
     statistics_from: Spanned<f64>,
+    #[serde(default = "zero")]
+    settle_time: Spanned<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -360,6 +365,9 @@ pub struct SolverParams {
     pub max_iterations: usize,
     /// Relaxation factor ω of the Jacobi pressure updates.
     pub relaxation: f64,
+    /// Momentum β of the density solver's updates (heavy ball: each update adds
+    /// `β (κᵏ − κᵏ⁻¹)`), in `[0, 1)`; speeds up the slow, smooth pressure modes of deep fluid.
+    pub momentum: f64,
     /// Upper bound of the time step.
     pub max_dt: f64,
 }
@@ -428,6 +436,9 @@ pub struct Scene {
     pub output_interval: f64,
     /// Summary statistics are taken over `t ≥ statistics_from`.
     pub statistics_from: f64,
+    /// Settling: for `t < settle_time` the velocities are damped (`v ← v / (1 + Δt/τ)`,
+    /// `τ = settle_time / 20`), so a still scene reaches rest; zero (the default) for none.
+    pub settle_time: f64,
     /// Dam-break measurement, if this is a dam break.
     pub dam_break: Option<DamBreak>,
 }
@@ -454,6 +465,8 @@ pub struct Overrides {
     pub spacing: Option<f64>,
     /// Replace the boundary triangle size (`physics.triangle_size`, in particle spacings).
     pub triangle_size: Option<f64>,
+    /// Replace the support radius (`physics.support`, in particle spacings).
+    pub support: Option<f64>,
 }
 
 /// Where a scene comes from: a built-in name or a file.
@@ -616,7 +629,10 @@ impl Scene {
                 },
             )?,
         };
-        let support_factor = positive(&c, &file.physics.support, "physics.support")?;
+        let mut support_factor = positive(&c, &file.physics.support, "physics.support")?;
+        if let Some(f) = ov.support {
+            support_factor = f;
+        }
         if !(1.0..=6.0).contains(&support_factor) {
             return Err(c.err(
                 file.physics.support.span(),
@@ -647,6 +663,15 @@ impl Scene {
         }
         let output_interval = positive(&c, &file.run.output_interval, "run.output_interval")?;
         let statistics_from = non_negative(&c, &file.run.statistics_from, "run.statistics_from")?;
+        let settle_time = non_negative(&c, &file.run.settle_time, "run.settle_time")?;
+        if settle_time > 0.0 && statistics_from < settle_time {
+            return Err(c.err(
+                file.run.statistics_from.span(),
+                format!(
+                    "run.statistics_from ({statistics_from}) must not be before the end of the settling (run.settle_time = {settle_time})"
+                ),
+            ));
+        }
 
         // Solver.
         let s = &file.solver;
@@ -673,6 +698,14 @@ impl Scene {
             return Err(c.err(
                 s.relaxation.span(),
                 format!("solver.relaxation must be in (0, 1], got {relaxation}"),
+            ));
+        }
+
+        let momentum = non_negative(&c, &s.momentum, "solver.momentum")?;
+        if momentum >= 1.0 {
+            return Err(c.err(
+                s.momentum.span(),
+                format!("solver.momentum must be in [0, 1), got {momentum}"),
             ));
         }
 
@@ -909,11 +942,13 @@ impl Scene {
                 divergence_tolerance,
                 max_iterations: max_iterations as usize,
                 relaxation,
+                momentum,
                 max_dt,
             },
             end_time,
             output_interval,
             statistics_from,
+            settle_time,
             dam_break,
         })
     }

@@ -5,11 +5,14 @@
 //! ρᵢ      = Σⱼ m Wᵢⱼ + ρ₀ Σ_T M0(T)                                     (DESIGN.md §4)
 //! Dρᵢ/Dt  = Σⱼ m (vᵢ − vⱼ)·∇Wᵢⱼ + ρ₀ Σ_T G0(T)·vᵢ                        (static walls)
 //! aᵢᵖ     = −Σⱼ m (κᵢ + κⱼ) ∇Wᵢⱼ − ρ₀ Σ_T (p_b/ρ₀² + κᵢ) G0(T),  κ = p/ρ²   (paper eqs. 48–53)
-//!   mls-contact:     p_b = MLS pressure at the particle's closest point of T     (eq. 53)
+//!   mls-contact:     p_b = MLS pressure at the particle's closest point of T     (eq. 53),
+//!                    from one linear MLS fit per particle around its closest wall point
 //!   mls-barycentric: ρ₀ Σ_T Σₖ (p_k/ρ₀²) Gₖ(T), p_k = MLS pressure at vertex k  (eq. 52)
 //!   mirror:          p_b = pᵢ
 //! αᵢ      = 1 / (|sᵢ|² + m² Σⱼ |∇Wᵢⱼ|²),  sᵢ = Σⱼ m ∇Wᵢⱼ + ρ₀ Σ_T G0(T)
-//! density solver:     κᵢ ← max(0, κᵢ + (ρᵢ* − ρ₀) αᵢ / Δt²),  ρᵢ* − ρ₀ = min(ρᵢ − ρ₀, 0.005 ρ₀) + Δt Dρᵢ/Dt
+//! density solver:     κᵢ ← max(0, κᵢ + ω (ρᵢ* − ρ₀) αᵢ / Δt² + β (κᵢ − κᵢ⁻)),
+//!                     ρᵢ* − ρ₀ = min(ρᵢ − ρ₀, 0.005 ρ₀) min(1, Δt/Δt_cfl) + Δt Dρᵢ/Dt
+//!                     (κᵢ⁻ the previous iterate, β the momentum, 0 unless the scene sets it)
 //! divergence solver:  κᵢ ← max(0, κᵢ + (Dρᵢ/Dt − max(ρ₀ − ρᵢ, 0)/Δt) αᵢ / Δt)
 //! viscosity           aᵢ = 2(d+2) ν Σⱼ (m/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01h²) ∇Wᵢⱼ   (eq. 57)
 //! wall friction       aᵢ = −2(d+2) ν_w |nᵢ| / √(dᵢ² + 0.01h²) · (vᵢ − (vᵢ·n̂ᵢ)n̂ᵢ),  nᵢ = Σ_T G0  (eq. 54)
@@ -30,7 +33,7 @@ use std::marker::PhantomData;
 use integrals::{Kernel, Precision, Triangle};
 use rayon::prelude::*;
 
-use crate::boundary::{mls_coefficients, BoundaryMesh, MlsTerm};
+use crate::boundary::{mls_plane, BoundaryMesh, MlsPlaneTerm, MlsTerm};
 use crate::geometry::{self, P2, V2};
 use crate::grid::{Cells, ParticleGrid, TriangleGrid};
 use crate::scene::{BoundaryModel, Scene, SolverParams};
@@ -49,17 +52,6 @@ const MIN_DENSITY_ITERATIONS: usize = 1;
 /// initial lattice next to a wall, or after an iteration cap) is removed over several steps
 /// instead of with one huge velocity.
 const STATIC_CORRECTION_CAP: f64 = 5e-3;
-
-/// The mean residual of the complementarity problem `κ ≥ 0, source ≤ 0, κ·source = 0`:
-/// `|source|` where the pressure is positive, `max(source, 0)` where it is zero.
-fn residual(src: &[f64], kappa: &[f64]) -> f64 {
-    let sum: f64 = src
-        .par_iter()
-        .zip(kappa.par_iter())
-        .map(|(s, k)| if *k > 0.0 { s.abs() } else { s.max(0.0) })
-        .sum();
-    sum / src.len().max(1) as f64
-}
 
 /// The existing density error the density solver corrects in this step.
 #[inline]
@@ -92,11 +84,12 @@ struct BcBlock {
     closest: Vec<P2>,
     /// Barycentric gradient weights (mls-barycentric only).
     gk: Vec<[V2; 3]>,
-    /// MLS terms of each contact (mls-contact only): `mls[mls_off[c]..mls_off[c + 1]]`.
-    mls_off: Vec<u32>,
-    mls: Vec<MlsTerm>,
-    /// The clamped MLS pressure of each contact in the current solver iteration.
-    pb: Vec<f64>,
+    /// mls-contact: the MLS plane fitted around each particle's closest wall point,
+    /// `plane[plane_off[l]..plane_off[l + 1]]`, and the offset `(q − x_b)/h` of each contact's
+    /// closest point `q` from that fit centre `x_b`.
+    plane_off: Vec<u32>,
+    plane: Vec<MlsPlaneTerm>,
+    dq: Vec<V2>,
 }
 
 /// Per-step solver statistics.
@@ -160,6 +153,8 @@ pub struct Sim<K: Kernel> {
     params: SolverParams,
     /// Velocity scale `√(2 g H)` used to detect a CFL collapse.
     pub v_ref: f64,
+    /// Velocities are damped for `t < settle_time` (see [`Scene::settle_time`]).
+    settle_time: f64,
 
     /// Positions (sorted by cell).
     pub x: Vec<P2>,
@@ -172,6 +167,8 @@ pub struct Sim<K: Kernel> {
     /// Pressures `p = κ ρ²` of the density solver.
     pub kappa: Vec<f64>,
     kappa_v: Vec<f64>,
+    /// The previous density-solver iterate (for the momentum term).
+    kappa_prev: Vec<f64>,
     alpha: Vec<f64>,
     /// `ρ₀ Σ_T G0`: the boundary normal times ρ₀ (paper eq. 54).
     pub gb: Vec<V2>,
@@ -268,12 +265,14 @@ impl<K: Kernel> Sim<K> {
             },
             params: scene.solver,
             v_ref,
+            settle_time: scene.settle_time,
             x: scene.particles.clone(),
             v: vec![V2::zeros(); n],
             id: (0..n as u32).collect(),
             rho: vec![rho0; n],
             kappa: vec![0.0; n],
             kappa_v: vec![0.0; n],
+            kappa_prev: vec![0.0; n],
             alpha: vec![0.0; n],
             gb: vec![V2::zeros(); n],
             m0b: vec![0.0; n],
@@ -304,7 +303,34 @@ impl<K: Kernel> Sim<K> {
         };
         sim.rebuild();
         sim.calibrate_masses();
+        sim.hydrostatic_start();
         sim
+    }
+
+    /// Warm start of the first density solve: the hydrostatic pressure `ρ₀ |g| d` of the depth
+    /// `d` of each particle below the top of the fluid above it (columns one spacing wide, the
+    /// top half a spacing above the highest particle). The fluid starts at rest, so this is the
+    /// pressure it is about to need; without it the first steps (and a deep column's slowest
+    /// Jacobi mode) take many iterations to build it up.
+    fn hydrostatic_start(&mut self) {
+        let g = self.gravity.norm();
+        if g == 0.0 || self.x.is_empty() {
+            return;
+        }
+        let up = -self.gravity / g;
+        let side = V2::new(up.y, -up.x);
+        let bin = |p: &P2| (side.dot(&p.coords) / self.dx).round() as i64;
+        let mut top: std::collections::HashMap<i64, f64> = std::collections::HashMap::new();
+        for p in &self.x {
+            let s = up.dot(&p.coords);
+            let t = top.entry(bin(p)).or_insert(f64::NEG_INFINITY);
+            *t = t.max(s);
+        }
+        for (i, p) in self.x.iter().enumerate() {
+            let depth = top[&bin(p)] + 0.5 * self.dx - up.dot(&p.coords);
+            let r = self.rho[i];
+            self.kappa[i] = self.rho0 * g * depth.max(0.0) / (r * r);
+        }
     }
 
     /// Makes the initial state exactly incompressible where the support is full: a lattice next
@@ -331,6 +357,37 @@ impl<K: Kernel> Sim<K> {
             }
         }
         self.mls_weights();
+    }
+
+    /// Boundary contacts (particle-triangle pairs within `h`) of the current state, and the
+    /// particles that have at least one.
+    pub fn contact_count(&self) -> (usize, usize) {
+        let pairs = self.bc.iter().map(|b| b.tri.len()).sum();
+        let particles = self.wall_dist.iter().filter(|d| d.is_finite()).count();
+        (pairs, particles)
+    }
+
+    /// The boundary pressure at each point, as the walls see it: the linear MLS extrapolation
+    /// (Band et al. 2018) of the density solver's fluid pressures within `h`, clamped at zero.
+    pub fn mls_pressure(&self, points: &[P2]) -> Vec<f64> {
+        let press: Vec<f64> = self
+            .kappa
+            .iter()
+            .zip(&self.rho)
+            .map(|(k, r)| k * r * r)
+            .collect();
+        let (mut samples, mut plane, mut terms) = (Vec::new(), Vec::new(), Vec::new());
+        points
+            .iter()
+            .map(|&xb| {
+                self.mls_at(xb, &mut samples, &mut plane, &mut terms);
+                terms
+                    .iter()
+                    .map(|t| t.c * press[t.j as usize])
+                    .sum::<f64>()
+                    .max(0.0)
+            })
+            .collect()
     }
 
     /// Number of particles.
@@ -422,6 +479,9 @@ impl<K: Kernel> Sim<K> {
                     let mut dmin = f64::INFINITY;
                     let mut dir = V2::zeros();
                     for &t in tgrid.near(xi) {
+                        if !mesh.bbox_within(t as usize, xi, h) {
+                            continue;
+                        }
                         let corners = &mesh.corners[t as usize];
                         let q = geometry::closest_on_triangle(xi, corners);
                         let d = (q - xi).norm();
@@ -545,8 +605,23 @@ impl<K: Kernel> Sim<K> {
             });
     }
 
-    /// Gathers the samples of an MLS fit around `xb` (fluid particles within `h`).
-    fn mls_at(&self, xb: P2, samples: &mut Vec<(u32, V2, f64)>, out: &mut Vec<MlsTerm>) {
+    /// MLS extrapolation weights of the pressure at `xb` (fluid particles within `h`).
+    fn mls_at(
+        &self,
+        xb: P2,
+        samples: &mut Vec<(u32, V2, f64)>,
+        plane: &mut Vec<MlsPlaneTerm>,
+        out: &mut Vec<MlsTerm>,
+    ) {
+        self.mls_samples(xb, samples);
+        mls_plane(samples, self.h, plane);
+        out.clear();
+        out.extend(plane.iter().map(|t| MlsTerm { j: t.j, c: t.c[0] }));
+    }
+
+    /// The samples of an MLS fit around `xb`: fluid particles within `h`, weighted by
+    /// `W(|x_j − xb|) m_j/ρ_j`.
+    fn mls_samples(&self, xb: P2, samples: &mut Vec<(u32, V2, f64)>) {
         let inv_h = 1.0 / self.h;
         let h2 = self.h * self.h;
         samples.clear();
@@ -560,7 +635,6 @@ impl<K: Kernel> Sim<K> {
                 }
             }
         }
-        mls_coefficients(samples, self.h, out);
     }
 
     /// MLS weights at the contact points (mls-contact) or at the active vertices
@@ -569,20 +643,34 @@ impl<K: Kernel> Sim<K> {
         match self.model {
             BoundaryModel::Mirror => {}
             BoundaryModel::MlsContact => {
+                // One linear MLS fit per particle, around its closest wall point `x_b`, gives
+                // the pressure at the closest point of each of its triangles (all within 2h of
+                // `x_b`); exact for a linear pressure field, like one fit per contact, at a
+                // fraction of the cost.
                 let mut bc = std::mem::take(&mut self.bc);
-                bc.par_iter_mut().for_each(|blk| {
-                    blk.mls_off.clear();
-                    blk.mls.clear();
-                    blk.pb.clear();
-                    blk.pb.resize(blk.tri.len(), 0.0);
+                let inv_h = 1.0 / self.h;
+                bc.par_iter_mut().enumerate().for_each(|(b, blk)| {
+                    blk.plane_off.clear();
+                    blk.plane.clear();
+                    blk.dq.clear();
                     let mut samples = Vec::new();
                     let mut terms = Vec::new();
-                    for c in 0..blk.tri.len() {
-                        blk.mls_off.push(blk.mls.len() as u32);
-                        self.mls_at(blk.closest[c], &mut samples, &mut terms);
-                        blk.mls.extend_from_slice(&terms);
+                    for l in 0..blk.off.len() - 1 {
+                        blk.plane_off.push(blk.plane.len() as u32);
+                        let r = blk.off[l] as usize..blk.off[l + 1] as usize;
+                        if r.is_empty() {
+                            continue;
+                        }
+                        let i = b * BLOCK + l;
+                        let xb = self.x[i] + self.wall_dir[i] * self.wall_dist[i];
+                        self.mls_samples(xb, &mut samples);
+                        mls_plane(&samples, self.h, &mut terms);
+                        blk.plane.extend_from_slice(&terms);
+                        for c in r {
+                            blk.dq.push((blk.closest[c] - xb) * inv_h);
+                        }
                     }
-                    blk.mls_off.push(blk.mls.len() as u32);
+                    blk.plane_off.push(blk.plane.len() as u32);
                 });
                 self.bc = bc;
             }
@@ -600,15 +688,14 @@ impl<K: Kernel> Sim<K> {
                             }
                         }
                     }
-                    blk.pb.clear();
                 }
                 let lists: Vec<Vec<MlsTerm>> = self
                     .vert_active
                     .par_iter()
                     .map_init(
-                        || (Vec::new(), Vec::new()),
-                        |(samples, terms), &v| {
-                            self.mls_at(self.mesh.vertices[v as usize], samples, terms);
+                        || (Vec::new(), Vec::new(), Vec::new()),
+                        |(samples, plane, terms), &v| {
+                            self.mls_at(self.mesh.vertices[v as usize], samples, plane, terms);
                             terms.clone()
                         },
                     )
@@ -724,16 +811,22 @@ impl<K: Kernel> Sim<K> {
                         }
                         BoundaryModel::MlsContact => {
                             a -= gb[i] * ki;
-                            for c in bc.off[l] as usize..bc.off[l + 1] as usize {
-                                let terms =
-                                    &bc.mls[bc.mls_off[c] as usize..bc.mls_off[c + 1] as usize];
-                                let pb = terms
-                                    .iter()
-                                    .map(|t| t.c * press[t.j as usize])
-                                    .sum::<f64>()
-                                    .max(0.0);
-                                bc.pb[c] = pb;
-                                a -= bc.g0[c] * (pb / rho0);
+                            let r = bc.off[l] as usize..bc.off[l + 1] as usize;
+                            if !r.is_empty() {
+                                let terms = &bc.plane
+                                    [bc.plane_off[l] as usize..bc.plane_off[l + 1] as usize];
+                                let mut plane = [0.0; 3];
+                                for t in terms {
+                                    let p = press[t.j as usize];
+                                    plane[0] += t.c[0] * p;
+                                    plane[1] += t.c[1] * p;
+                                    plane[2] += t.c[2] * p;
+                                }
+                                let inv_rho0 = 1.0 / rho0;
+                                for (g0, d) in bc.g0[r.clone()].iter().zip(&bc.dq[r]) {
+                                    let pb = (plane[0] + plane[1] * d.x + plane[2] * d.y).max(0.0);
+                                    a -= g0 * (pb * inv_rho0);
+                                }
                             }
                         }
                         BoundaryModel::MlsBarycentric => {
@@ -753,14 +846,57 @@ impl<K: Kernel> Sim<K> {
             });
     }
 
-    /// `Dρ/Dt` of every particle for the current velocities, into `self.src`.
-    fn density_rate(&mut self) {
-        let (v, gb, nb) = (&self.v, &self.gb, &self.nb);
-        self.src
+    /// Replaces the density solver's warm start by its Shepard average over the fluid
+    /// neighbours, `κᵢ ← Σⱼ Vⱼ Wᵢⱼ κⱼ / Σⱼ Vⱼ Wᵢⱼ` (self included). The symmetric pressure force
+    /// cannot see a pressure that alternates from one particle row to the next (a null mode),
+    /// so once excited it would stay; the average removes it, the solver restores the rest.
+    fn smooth_pressure(&mut self) {
+        let inv_h = 1.0 / self.h;
+        let (x, mass, rho, kappa, nb) = (&self.x, &self.mass, &self.rho, &self.kappa, &self.nb);
+        let w0 = K::w(0.0);
+        self.kappa_prev
             .par_chunks_mut(BLOCK)
             .enumerate()
-            .for_each(|(b, src)| {
+            .for_each(|(b, out)| {
                 let blk = &nb[b];
+                for (l, o) in out.iter_mut().enumerate() {
+                    let i = b * BLOCK + l;
+                    let vi = mass[i] / rho[i];
+                    let (mut num, mut den) = (vi * w0 * kappa[i], vi * w0);
+                    for &j in &blk.j[blk.range(l)] {
+                        let j = j as usize;
+                        let w = K::w((x[i] - x[j]).norm() * inv_h) * mass[j] / rho[j];
+                        num += w * kappa[j];
+                        den += w;
+                    }
+                    *o = num / den;
+                }
+            });
+        std::mem::swap(&mut self.kappa, &mut self.kappa_prev);
+    }
+
+    /// `Dρ/Dt` of every particle for the current velocities, turned into the solver's source
+    /// by `source(i, Dρᵢ/Dt)` into `self.src`; returns the mean residual of the complementarity
+    /// problem with the pressures `kappa` (the density solver's, or the divergence solver's):
+    /// `|source|` where `κ > 0`, `max(source, 0)` where `κ = 0`.
+    fn density_rate(
+        &mut self,
+        divergence: bool,
+        source: impl Fn(usize, f64) -> f64 + Sync + Send,
+    ) -> f64 {
+        let (v, gb, nb) = (&self.v, &self.gb, &self.nb);
+        let kappa = if divergence {
+            &self.kappa_v
+        } else {
+            &self.kappa
+        };
+        let sum: f64 = self
+            .src
+            .par_chunks_mut(BLOCK)
+            .enumerate()
+            .map(|(b, src)| {
+                let blk = &nb[b];
+                let mut res = 0.0;
                 for (l, s) in src.iter_mut().enumerate() {
                     let i = b * BLOCK + l;
                     let vi = v[i];
@@ -769,44 +905,62 @@ impl<K: Kernel> Sim<K> {
                     for (&j, mg) in blk.j[r.clone()].iter().zip(&blk.mg[r]) {
                         d += (vi - v[j as usize]).dot(mg);
                     }
-                    *s = d + gb[i].dot(&vi);
+                    let src = source(i, d + gb[i].dot(&vi));
+                    *s = src;
+                    res += if kappa[i] > 0.0 {
+                        src.abs()
+                    } else {
+                        src.max(0.0)
+                    };
                 }
-            });
+                res
+            })
+            .sum();
+        sum / self.src.len().max(1) as f64
     }
 
     /// Density solver: pressures that bring the predicted density to `ρ₀` (warm-started with the
     /// previous step's pressures).
-    fn solve_density(&mut self, dt: f64) -> (usize, bool) {
+    ///
+    /// `static_share = min(1, Δt/Δt_cfl)`: a step shorter than the CFL step (one that lands on
+    /// an output time) corrects only that share of the existing density error, so the velocity
+    /// it takes stays that of a full step.
+    fn solve_density(&mut self, dt: f64, static_share: f64) -> (usize, bool) {
         self.v_adv.copy_from_slice(&self.v);
         let rho0 = self.rho0;
         let tol = self.params.density_tolerance;
         let cap = self.params.max_iterations;
         let omega = self.params.relaxation;
+        let momentum = self.params.momentum;
+        self.kappa_prev.resize(self.kappa.len(), 0.0);
         let mut it = 0;
         loop {
             self.apply_pressure(true, dt);
-            self.density_rate();
-            // The source `ρ* − ρ₀` of each particle into `src`.
-            self.src
-                .par_iter_mut()
-                .zip(self.rho.par_iter())
-                .for_each(|(s, r)| *s = static_error(*r, rho0) + dt * *s);
-            let err = residual(&self.src, &self.kappa) / rho0;
+            // The source `ρ* − ρ₀` of each particle.
+            let rho = std::mem::take(&mut self.rho);
+            let err = self.density_rate(false, |i, d| {
+                static_error(rho[i], rho0) * static_share + dt * d
+            }) / rho0;
+            self.rho = rho;
             if (it >= MIN_DENSITY_ITERATIONS && err <= tol) || it >= cap {
                 return (it, it >= cap && err > tol);
             }
             let scale = 1.0 / (dt * dt);
             let (fluid_omega, wall_omega) = (omega, omega.min(WALL_RELAXATION));
+            let beta = if it == 0 { 0.0 } else { momentum };
             self.kappa
                 .par_iter_mut()
+                .zip(self.kappa_prev.par_iter_mut())
                 .zip(
                     self.src
                         .par_iter()
                         .zip(self.alpha.par_iter().zip(self.m0b.par_iter())),
                 )
-                .for_each(|(k, (s, (a, m0)))| {
+                .for_each(|((k, kp), (s, (a, m0)))| {
                     let w = if *m0 > 0.0 { wall_omega } else { fluid_omega };
-                    *k = (*k + s * a * scale * w).max(0.0)
+                    let new = (*k + s * a * scale * w + beta * (*k - *kp)).max(0.0);
+                    *kp = *k;
+                    *k = new;
                 });
             it += 1;
         }
@@ -826,15 +980,13 @@ impl<K: Kernel> Sim<K> {
             if it > 0 {
                 self.apply_pressure(false, dt);
             }
-            self.density_rate();
             // Under-dense particles (free surface, splashes) may compress up to rest density
             // within the step: `source = Dρ/Dt − max(ρ₀ − ρ, 0)/Δt`.
             let inv_dt = 1.0 / dt;
-            self.src
-                .par_iter_mut()
-                .zip(self.rho.par_iter())
-                .for_each(|(s, r)| *s -= (rho0 - r).max(0.0) * inv_dt);
-            let err = residual(&self.src, &self.kappa_v) * dt / rho0;
+            let rho = std::mem::take(&mut self.rho);
+            let err =
+                self.density_rate(true, |i, d| d - (rho0 - rho[i]).max(0.0) * inv_dt) * dt / rho0;
+            self.rho = rho;
             if err <= tol || it >= cap {
                 return (it, it >= cap && err > tol);
             }
@@ -960,8 +1112,11 @@ impl<K: Kernel> Sim<K> {
             .zip(acc.par_iter())
             .for_each(|(v, a)| *v += a * dt);
         self.acc = acc;
+        if self.time < self.settle_time {
+            self.smooth_pressure();
+        }
         let t0 = std::time::Instant::now();
-        let (density_iterations, cap1) = self.solve_density(dt);
+        let (density_iterations, cap1) = self.solve_density(dt, (dt / dt_cfl).min(1.0));
         let t1 = std::time::Instant::now();
         self.contact_corrections += self.contact_condition(dt);
         self.x
@@ -974,6 +1129,10 @@ impl<K: Kernel> Sim<K> {
         self.rebuild();
         let t3 = std::time::Instant::now();
         let (divergence_iterations, cap2) = self.solve_divergence(dt);
+        if self.time < self.settle_time {
+            let f = 1.0 / (1.0 + dt * 20.0 / self.settle_time);
+            self.v.par_iter_mut().for_each(|v| *v *= f);
+        }
         let t4 = std::time::Instant::now();
         self.timing[0] += (t1 - t0).as_secs_f64();
         self.timing[1] += (t3 - t2).as_secs_f64();

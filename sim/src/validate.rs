@@ -34,6 +34,12 @@ pub struct Hydrostatic {
     pub bottom_pressure_error: f64,
     /// Slope of that line over `−ρ₀ g` (1 for a hydrostatic profile).
     pub gradient_ratio: f64,
+    /// The pressure the floor carries in the model: the boundary (MLS) pressure at the floor,
+    /// averaged over time (`t ≥ statistics_from`) and over the probe points of
+    /// [`floor_probes`] (every spacing along the floor, at least `h` from the side walls).
+    pub wall_pressure: f64,
+    /// `wall_pressure / (ρ₀ g H) − 1`.
+    pub wall_pressure_error: f64,
     /// Mean of `ρ/ρ₀` of the particles within one spacing of a wall and deeper than `2h`.
     pub wall_density_mean: f64,
     /// Minimum of the same.
@@ -44,7 +50,21 @@ pub struct Hydrostatic {
     pub rms_velocity: f64,
 }
 
-/// Measures a settled hydrostatic state.
+/// Probe points on the floor of the hydrostatic tank: every spacing along it, at least `h`
+/// from the side walls (the tank's floor is half a spacing below the lowest particles).
+pub fn floor_probes(scene: &Scene) -> Vec<crate::geometry::P2> {
+    let (lo, hi) = crate::geometry::bbox(&scene.particles);
+    let (dx, h) = (scene.spacing, scene.h());
+    let floor = lo.y - 0.5 * dx;
+    let (x0, x1) = (lo.x - 0.5 * dx + h, hi.x + 0.5 * dx - h);
+    let n = ((x1 - x0) / dx).floor().max(0.0) as usize;
+    (0..=n)
+        .map(|k| crate::geometry::P2::new(x0 + k as f64 * dx, floor))
+        .collect()
+}
+
+/// Measures a settled hydrostatic state (`state.probe_pressure` from a run with
+/// [`floor_probes`] as its probes).
 pub fn hydrostatic(scene: &Scene, state: &FinalState) -> Hydrostatic {
     let rho0 = scene.rest_density;
     let g = scene.gravity.norm();
@@ -77,7 +97,14 @@ pub fn hydrostatic(scene: &Scene, state: &FinalState) -> Hydrostatic {
     let n = near.len().max(1) as f64;
     let rms = (state.v.iter().map(|v| v.norm_squared()).sum::<f64>() / state.v.len().max(1) as f64)
         .sqrt();
+    let wall_pressure = if state.probe_pressure.is_empty() {
+        f64::NAN
+    } else {
+        state.probe_pressure.iter().sum::<f64>() / state.probe_pressure.len() as f64
+    };
     Hydrostatic {
+        wall_pressure,
+        wall_pressure_error: wall_pressure / expected - 1.0,
         height,
         expected_bottom_pressure: expected,
         bottom_pressure: a,
@@ -199,6 +226,9 @@ pub fn validate(opts: &ValidateOptions) -> Result<Vec<Entry>, ValidateError> {
             None => name.clone(),
         });
         let mut ro = RunOptions::new(&dir);
+        if name == "hydrostatic" {
+            ro.probes = floor_probes(&scene);
+        }
         ro.progress = opts.progress;
         ro.vtk = false;
         ro.frames = name != "hydrostatic";
@@ -307,18 +337,7 @@ pub fn results_table(entries: &[Entry]) -> String {
     }
     for e in entries {
         if let Some(h) = &e.hydrostatic {
-            s.push_str(&format!(
-                "\nHydrostatic: H = {:.4} m, bottom pressure {:.1} Pa vs ρ₀gH = {:.1} Pa ({:+.2} %), gradient ratio {:.4}, wall density mean {:.5} ρ₀ (min {:.5}), wall distance {:.3} Δx, rms velocity {:.2e} m/s\n",
-                h.height,
-                h.bottom_pressure,
-                h.expected_bottom_pressure,
-                100.0 * h.bottom_pressure_error,
-                h.gradient_ratio,
-                h.wall_density_mean,
-                h.wall_density_min,
-                h.wall_distance_mean,
-                h.rms_velocity
-            ));
+            s.push_str(&format!("\n{h}\n"));
         }
     }
     s
@@ -477,4 +496,24 @@ fn plot_density_error(path: &Path, title: &str, d: &[Diagnostics]) -> Result<(),
         .draw()
         .map_err(out_err)?;
     root.present().map_err(out_err)
+}
+
+impl std::fmt::Display for Hydrostatic {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "Hydrostatic: H = {:.4} m, ρ₀gH = {:.1} Pa; floor (wall MLS) pressure {:.1} Pa ({:+.2} %); bulk line fit at the floor {:.1} Pa ({:+.2} %), gradient ratio {:.4}; wall density mean {:.5} ρ₀ (min {:.5}), wall distance {:.3} Δx, rms velocity {:.2e} m/s",
+            self.height,
+            self.expected_bottom_pressure,
+            self.wall_pressure,
+            100.0 * self.wall_pressure_error,
+            self.bottom_pressure,
+            100.0 * self.bottom_pressure_error,
+            self.gradient_ratio,
+            self.wall_density_mean,
+            self.wall_density_min,
+            self.wall_distance_mean,
+            self.rms_velocity
+        )
+    }
 }
