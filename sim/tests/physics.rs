@@ -1,11 +1,19 @@
-//! Physics at the quick (CI-sized) resolutions: hydrostatic pressure and density, no
-//! penetration, the dam-break front against Martin & Moyce, no energy blow-up, and the stop on a
-//! blow-up. Full-resolution numbers are in `docs/validation.md` (`sim validate`).
+//! Physics at the quick (CI-sized, `--quick`) resolutions: hydrostatic pressure and density, no
+//! penetration in any scene with any boundary model, the dam-break front against Martin & Moyce,
+//! no energy blow-up, and the stop on a blow-up. Every expected value comes from physics (ρ₀gH,
+//! the Martin & Moyce data, energy conservation), never from the code under test.
+//! Full-resolution numbers are in `docs/validation.md` (`sim validate`).
+//!
+//! Each scene × model runs once per test binary (the runs are shared between the tests that
+//! look at them).
 
+use std::collections::HashMap;
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex, OnceLock};
 
-use sim::run::{run_full, RunOptions, Summary};
-use sim::scene::{self, BoundaryModel, Overrides};
+use sim::output::Diagnostics;
+use sim::run::{run_full, FinalState, RunOptions, Summary};
+use sim::scene::{self, BoundaryModel, Overrides, Scene};
 
 fn out_dir(name: &str) -> PathBuf {
     // Tests run in parallel: every call gets its own directory.
@@ -16,38 +24,74 @@ fn out_dir(name: &str) -> PathBuf {
     dir
 }
 
-fn quiet(dir: &PathBuf) -> RunOptions {
-    let mut o = RunOptions::new(dir);
+/// A finished quick run.
+struct Run {
+    summary: Summary,
+    scene: Scene,
+    state: FinalState,
+    diagnostics: Vec<Diagnostics>,
+}
+
+fn run_once(name: &str, model: BoundaryModel) -> Run {
+    let ov = Overrides {
+        quick: true,
+        model: Some(model),
+        ..Default::default()
+    };
+    let scene = scene::load(name, &ov).unwrap();
+    let dir = out_dir(&format!("{name}-{}", model.name()));
+    let mut o = RunOptions::new(&dir);
     o.progress = false;
     o.vtk = false;
     o.frames = false;
-    o
+    if name == "hydrostatic" {
+        o.probes = sim::validate::floor_probes(&scene);
+    }
+    let (summary, state) =
+        run_full(&scene, &o).unwrap_or_else(|e| panic!("{name} {}: {e}", model.name()));
+    let text = std::fs::read_to_string(dir.join("diagnostics.csv")).unwrap();
+    let diagnostics = sim::output::read_diagnostics(&text);
+    let _ = std::fs::remove_dir_all(&dir);
+    Run {
+        summary,
+        scene,
+        state,
+        diagnostics,
+    }
 }
 
-fn run_quick(
-    name: &str,
-    model: Option<BoundaryModel>,
-    end_time: Option<f64>,
-) -> (Summary, scene::Scene, sim::run::FinalState) {
-    let ov = Overrides {
-        quick: true,
-        model,
-        end_time,
-        ..Default::default()
-    };
-    let s = scene::load(name, &ov).unwrap();
-    let dir = out_dir(&format!("{name}-{}", s.model.name()));
-    let (summary, state) = run_full(&s, &quiet(&dir)).unwrap_or_else(|e| panic!("{name}: {e}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    (summary, s, state)
+/// The quick run of a scene with a boundary model (the scene's own when `None`), shared.
+fn quick(name: &str, model: Option<BoundaryModel>) -> Arc<Run> {
+    type Slot = Arc<OnceLock<Arc<Run>>>;
+    static RUNS: OnceLock<Mutex<HashMap<(String, &'static str), Slot>>> = OnceLock::new();
+    let model = model.unwrap_or_else(|| {
+        scene::load(
+            name,
+            &Overrides {
+                quick: true,
+                ..Default::default()
+            },
+        )
+        .unwrap()
+        .model
+    });
+    let slot = RUNS
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap()
+        .entry((name.to_string(), model.name()))
+        .or_default()
+        .clone();
+    slot.get_or_init(|| Arc::new(run_once(name, model))).clone()
 }
 
 #[test]
-#[ignore = "minutes in a debug build; run: cargo test -p sim --release -- --include-ignored"]
 fn hydrostatic_pressure_and_density() {
-    let (summary, s, state) = run_quick("hydrostatic", None, None);
+    let run = quick("hydrostatic", None);
+    let (summary, s) = (&run.summary, &run.scene);
+    assert_eq!(summary.status, "ok");
     assert_eq!(summary.penetrations, 0);
-    // After settling (t ≥ 1 s): DFSPH keeps the compression small.
+    // After settling (t ≥ 1 s) the tank is incompressible to the issue's bars.
     assert!(
         summary.mean_density_error <= 1e-3,
         "{}",
@@ -58,33 +102,63 @@ fn hydrostatic_pressure_and_density() {
         "{}",
         summary.max_density_error
     );
-    let hs = sim::validate::hydrostatic(&s, &state);
-    // The floor carries the weight of the column: p(0) = ρ₀ g H with H = Σm / (ρ₀ W). With
-    // 20 rows of particles and h = H/8 the fit is rough (10 %); docs/validation.md has the full
-    // resolution.
+    let hs = sim::validate::hydrostatic(s, &run.state);
+    // The floor carries the weight of the column: p = ρ₀ g H with H = Σm / (ρ₀ W), the height
+    // of the column at rest density (computed from the masses and the tank width, not by the
+    // solver).
+    let rho0 = s.rest_density;
+    let g = s.gravity.norm();
+    let (lo, hi) = sim::geometry::bbox(&s.particles);
+    let width = hi.x - lo.x + s.spacing;
+    let total: f64 = run.state.mass.iter().sum();
+    let expected = rho0 * g * total / (rho0 * width);
+    assert!((hs.expected_bottom_pressure - expected).abs() < 1e-9 * expected);
+    // The bulk pressure profile (a line through the time-averaged pressures deeper than 2h),
+    // extrapolated to the floor, and its slope against ρ₀g. The issue's bar is 2 % at full
+    // resolution (docs/validation.md); with 20 rows and h = 3 Δx the line spans 13 rows, so
+    // 3 % here.
     assert!(
-        hs.bottom_pressure_error.abs() < 0.10,
-        "bottom pressure {} vs ρ₀gH = {}",
-        hs.bottom_pressure,
-        hs.expected_bottom_pressure
+        (hs.bottom_pressure / expected - 1.0).abs() <= 0.03,
+        "bulk line fit at the floor {} vs ρ₀gH = {expected}",
+        hs.bottom_pressure
     );
-    assert!((hs.gradient_ratio - 1.0).abs() < 0.1, "{hs:?}");
-    // Next to the walls the density is the rest density: no deficiency, no gap.
+    assert!((hs.gradient_ratio - 1.0).abs() < 0.03, "{hs:?}");
+    // The pressure the floor carries in the model (the MLS boundary pressure there). NOT within
+    // the issue's 2 %: the first particle row is about 3 % above the hydrostatic pressure and
+    // the linear extrapolation to the wall adds to that (docs/validation.md, "What falls
+    // short"). This guards against it getting worse.
+    assert!(
+        (hs.wall_pressure / expected - 1.0).abs() <= 0.08,
+        "floor pressure {} vs ρ₀gH = {expected}",
+        hs.wall_pressure
+    );
+    // Next to the walls the density is the rest density: no deficiency, no gap (the first
+    // particles sit half a spacing from the wall, as on the initial lattice).
     assert!((hs.wall_density_mean - 1.0).abs() < 5e-3, "{hs:?}");
-    assert!(hs.wall_distance_mean < 0.75, "{hs:?}");
+    assert!(hs.wall_density_min > 0.99, "{hs:?}");
+    assert!(
+        (hs.wall_distance_mean - 0.5).abs() < 0.15,
+        "mean wall distance {} Δx",
+        hs.wall_distance_mean
+    );
+    // At rest: the velocities are far below the free-fall speed √(2gH) of the column.
+    assert!(
+        hs.rms_velocity < 0.01 * (2.0 * g * hs.height).sqrt(),
+        "{hs:?}"
+    );
 }
 
 #[test]
-#[ignore = "minutes in a debug build; run: cargo test -p sim --release -- --include-ignored"]
 fn dam_break_front_follows_martin_and_moyce() {
-    let (summary, _, _) = run_quick("dam-break", None, None);
+    let run = quick("dam-break", None);
+    let summary = &run.summary;
     assert_eq!(summary.penetrations, 0);
     let dev = summary.front_deviation.expect("the front reaches T = 3.5");
     assert!(
         dev <= 0.10,
         "mean relative deviation of Z for T ≤ 3.5: {dev}"
     );
-    let front = summary.front.unwrap();
+    let front = summary.front.as_ref().unwrap();
     // The front only moves forward and starts at the column's width.
     assert!((front[0][1] - 1.0).abs() < 1e-9, "{:?}", front[0]);
     assert!(
@@ -94,25 +168,16 @@ fn dam_break_front_follows_martin_and_moyce() {
 }
 
 #[test]
-#[ignore = "minutes in a debug build; run: cargo test -p sim --release -- --include-ignored"]
 fn dam_break_energy_does_not_grow() {
-    let ov = Overrides {
-        quick: true,
-        ..Default::default()
-    };
-    let s = scene::load("dam-break", &ov).unwrap();
-    let dir = out_dir("energy");
-    let (_, _) = run_full(&s, &quiet(&dir)).unwrap();
-    let text = std::fs::read_to_string(dir.join("diagnostics.csv")).unwrap();
-    let rows = sim::output::read_diagnostics(&text);
-    let _ = std::fs::remove_dir_all(&dir);
+    let run = quick("dam-break", None);
+    let rows = &run.diagnostics;
     let e0 = rows[0].kinetic_energy + rows[0].potential_energy;
     let released = rows
         .iter()
         .map(|r| e0 - r.potential_energy)
         .fold(0.0, f64::max);
     assert!(released > 0.0);
-    for r in &rows {
+    for r in rows {
         let e = r.kinetic_energy + r.potential_energy;
         // Gravity is the only source: the total never exceeds the start by more than 2 % of the
         // energy released so far.
@@ -126,10 +191,8 @@ fn dam_break_energy_does_not_grow() {
     assert!(last.kinetic_energy + last.potential_energy < e0);
 }
 
-/// Penetration-free runs of the corner scenes (the default model) up to shortly after the
-/// impact on the corner.
+/// The corner scenes with their own model, through the impact on the corner.
 #[test]
-#[ignore = "minutes in a debug build; run: cargo test -p sim --release -- --include-ignored"]
 fn corners_have_no_penetrations() {
     for c in [
         "corner-30",
@@ -138,35 +201,32 @@ fn corners_have_no_penetrations() {
         "corner-90",
         "corner-120",
     ] {
-        let (summary, _, _) = run_quick(c, None, Some(0.25));
-        assert_eq!(summary.penetrations, 0, "{c}");
-        assert_eq!(summary.status, "ok");
+        let run = quick(c, None);
+        assert_eq!(run.summary.penetrations, 0, "{c}");
+        assert_eq!(run.summary.status, "ok", "{c}");
     }
 }
 
-/// Every boundary model on the dam break and the sharpest corner.
+/// The other boundary models on the dam break and the sharpest corner.
 #[test]
-#[ignore = "minutes in a debug build; run: cargo test -p sim --release -- --include-ignored"]
 fn every_boundary_model_keeps_particles_out_of_the_walls() {
     for model in [BoundaryModel::MlsBarycentric, BoundaryModel::Mirror] {
         for c in ["dam-break", "corner-30"] {
-            let (summary, _, _) = run_quick(c, Some(model), Some(0.25));
-            assert_eq!(summary.penetrations, 0, "{c} {}", model.name());
+            let run = quick(c, Some(model));
+            assert_eq!(run.summary.penetrations, 0, "{c} {}", model.name());
         }
     }
 }
 
 /// The exhaustive check: every scene with every model at the quick resolution over the full
-/// quick end time. Slow in debug builds; run with
-/// `cargo test -p sim --release --test physics -- --ignored`.
+/// quick end time.
 #[test]
-#[ignore = "slow; run: cargo test -p sim --release -- --include-ignored"]
 fn every_scene_and_model_has_no_penetrations() {
     for (name, _) in scene::BUILTIN {
         for model in BoundaryModel::ALL {
-            let (summary, _, _) = run_quick(name, Some(model), None);
-            assert_eq!(summary.penetrations, 0, "{name} {}", model.name());
-            assert_eq!(summary.status, "ok", "{name} {}", model.name());
+            let run = quick(name, Some(model));
+            assert_eq!(run.summary.penetrations, 0, "{name} {}", model.name());
+            assert_eq!(run.summary.status, "ok", "{name} {}", model.name());
         }
     }
 }
