@@ -77,7 +77,8 @@ enum Command {
         /// Hide the progress bars.
         #[arg(long)]
         no_progress: bool,
-        /// Run only these scenes (comma-separated), e.g. `--only hydrostatic,dam-break`.
+        /// Run only these scenes (comma-separated), e.g. `--only hydrostatic,dam-break`; their
+        /// entries replace those of the existing results.json, the others are kept.
         #[arg(long, value_delimiter = ',')]
         only: Vec<String>,
     },

@@ -51,7 +51,7 @@ impl RunOptions {
 }
 
 /// `summary.json`.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
     /// Scene name.
     pub scene: String,

@@ -20,7 +20,7 @@ use crate::run::{self, FinalState, RunError, RunOptions, Summary};
 use crate::scene::{self, BoundaryModel, Overrides, Scene};
 
 /// Hydrostatic measurements of a final state.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Hydrostatic {
     /// Height of the column at rest density, `Σm / (ρ₀ W)`.
     pub height: f64,
@@ -132,7 +132,7 @@ fn line_fit(pts: &[(f64, f64)]) -> (f64, f64) {
 }
 
 /// One validation run: summary and extra measurements.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Entry {
     /// Scene name.
     pub scene: String,
@@ -158,7 +158,8 @@ pub struct ValidateOptions {
     pub all_models: bool,
     /// Show progress bars.
     pub progress: bool,
-    /// Run only these scenes (all when empty).
+    /// Run only these scenes (all when empty); their entries replace those of the existing
+    /// `results.json`.
     pub only: Vec<String>,
 }
 
@@ -305,6 +306,25 @@ pub fn validate(opts: &ValidateOptions) -> Result<Vec<Entry>, ValidateError> {
             summary,
             hydrostatic: hydro,
         });
+    }
+    if !opts.only.is_empty() {
+        // A partial validation updates its scenes' entries of the existing results.
+        let path = opts.out.join("results.json");
+        if let Some(mut old) = fs::read_to_string(&path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<Vec<Entry>>(&t).ok())
+        {
+            for e in entries {
+                let same = |o: &Entry| {
+                    o.scene == e.scene && o.summary.boundary_model == e.summary.boundary_model
+                };
+                match old.iter().position(same) {
+                    Some(k) => old[k] = e,
+                    None => old.push(e),
+                }
+            }
+            entries = old;
+        }
     }
     let json = serde_json::to_string_pretty(&entries).map_err(out_err)?;
     fs::write(opts.out.join("results.json"), json + "\n").map_err(out_err)?;
