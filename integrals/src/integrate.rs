@@ -12,7 +12,7 @@ use crate::geometry::{classify, Situation, Triangle};
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
 use crate::scalar::Scalar;
-use crate::small_element;
+use crate::{sliver, small_element};
 
 /// All integrals of one particle against one triangle: barycentric value and gradient weights.
 ///
@@ -179,6 +179,12 @@ pub enum Precision {
     Fast,
 }
 
+/// The locally accurate direct forms, where they apply: small elements
+/// ([`crate::small_element`]) and slivers ([`crate::sliver`]).
+fn direct<K: Kernel>(n: &Normalized) -> Option<small_element::Weights> {
+    small_element::integrate::<K>(n).or_else(|| sliver::integrate::<K>(n))
+}
+
 /// The primitives in scalar type `T` (`DD` or `f64`), `None` when every integral is zero.
 fn primitives_in<K: Kernel, T: Scalar>(
     n: &Option<Normalized>,
@@ -236,7 +242,7 @@ pub fn value_with<K: Kernel>(
     precision: Precision,
 ) -> Result<Real, IntegralError> {
     let n = normalize(tri, x, h)?;
-    if let Some((v, _)) = n.as_ref().and_then(small_element::integrate::<K>) {
+    if let Some((v, _)) = n.as_ref().and_then(direct::<K>) {
         return Ok((v[0] + v[1] + v[2]).to_f64());
     }
     Ok(primitives::<K>(&n, Terms::VALUE, precision).map_or(0.0, |p| p.m0.to_f64()))
@@ -275,7 +281,7 @@ fn value_and_gradient_inner<K: Kernel>(
     precision: Precision,
 ) -> Result<ValueGradient, IntegralError> {
     let n = normalize(tri, x, h)?;
-    if let Some((v, g)) = n.as_ref().and_then(small_element::integrate::<K>) {
+    if let Some((v, g)) = n.as_ref().and_then(direct::<K>) {
         let sum = |c: usize| (g[0][c] + g[1][c] + g[2][c]).to_f64() / h;
         return Ok(ValueGradient {
             value: (v[0] + v[1] + v[2]).to_f64(),
@@ -340,7 +346,7 @@ fn integrate_inner<K: Kernel>(
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
     let n = normalize(tri, x, h)?;
-    if let Some((v, g)) = n.as_ref().and_then(small_element::integrate::<K>) {
+    if let Some((v, g)) = n.as_ref().and_then(direct::<K>) {
         let sum = |c: usize| (g[0][c] + g[1][c] + g[2][c]).to_f64() / h;
         return Ok(TriangleIntegrals {
             v: v.map(DD::to_f64),

@@ -30,6 +30,7 @@ pub mod math;
 pub mod quadrature;
 pub mod report;
 pub mod scalar;
+mod sliver;
 mod small_element;
 pub mod special;
 

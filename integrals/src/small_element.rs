@@ -63,14 +63,37 @@ pub(crate) fn form<K: Kernel>(n: &Normalized) -> Option<Form> {
         .map(|i| crate::geometry::segment_distance2(u[i], u[(i + 1) % 3]).sqrt())
         .fold(f64::INFINITY, f64::min);
     let r_max = u.iter().map(|p| p.coords.norm()).fold(0.0, f64::max);
-    if diam.is_nan() || diam > SMALL_ELEMENT * r_min || r_min >= 1.0 {
+    if diam.is_nan() || r_min >= 1.0 {
         return None;
     }
-    let zone_of = |r: f64| K::BREAKPOINTS.iter().position(|&b| r < b);
-    match (zone_of(r_min), zone_of(r_max)) {
-        (Some(a), Some(b)) if a == b => Some(Form::Collapsed { zone: a }),
-        _ => Some(Form::Fan),
+    if diam <= SMALL_ELEMENT * r_min {
+        let zone_of = |r: f64| K::BREAKPOINTS.iter().position(|&b| r < b);
+        return match (zone_of(r_min), zone_of(r_max)) {
+            (Some(a), Some(b)) if a == b => Some(Form::Collapsed { zone: a }),
+            _ => Some(Form::Fan),
+        };
     }
+    // A grazing cap: the triangle (particle outside it) reaches into the support by less
+    // than CAP_DEPTH. The part inside is then within acos(1 − CAP_DEPTH) = 8° of the normal
+    // of the edges that cut it, and the edge–circle crossings bound the pieces where rays
+    // reach the support.
+    if r_min >= 1.0 - CAP_DEPTH && !contains_particle(n) {
+        return Some(Form::Fan);
+    }
+    None
+}
+
+/// Deepest reach into the support of a triangle that gets the fan as a grazing cap: its
+/// answers are then below ~1e-8 (the kernels vanish like `(1 − q)^k`, `k ≥ 3`), the rays
+/// that reach the support are within 8° of a cutting edge's normal, and the angular
+/// integrand's nearest singularity (rays parallel to that edge) is ten times farther.
+pub(crate) const CAP_DEPTH: f64 = 0.01;
+
+/// Whether the particle (the origin) is inside the triangle or on its boundary.
+fn contains_particle(n: &Normalized) -> bool {
+    let sides: [f64; 3] =
+        std::array::from_fn(|i| cross(n.w_dd[i], [-n.u_dd[i][0], -n.u_dd[i][1]]).hi);
+    sides.iter().all(|&s| s >= 0.0) || sides.iter().all(|&s| s <= 0.0)
 }
 
 /// `(Vᵢ, h·Gᵢ)` by the direct form of a small element, `None` if it is not one.
@@ -91,7 +114,7 @@ fn dot(a: V2<DD>, b: V2<DD>) -> DD {
 
 /// Adds the node `p` (at radius `rho`, in `zone`, with quadrature weight `weight`) to the
 /// weights: `Vᵢ += weight·λᵢ·w`, `h·Gᵢ += weight·λᵢ·(−w'(ρ))·p/ρ` (`h∇ₓW = −w'(|u|) u/|u|`).
-fn add_node<K: Kernel>(
+pub(crate) fn add_node<K: Kernel>(
     acc: &mut Weights,
     zone: usize,
     p: V2<DD>,
@@ -177,16 +200,24 @@ fn fan<K: Kernel>(n: &Normalized) -> Weights {
             }
         }
     }
-    // Sort by angle: the triangle subtends less than 0.03 rad, so the tangent of the angle
-    // from the centroid's direction orders the points.
+    // Sort by angle from the centroid's direction (the particle is outside the triangle,
+    // which subtends less than π).
     let c = [u[0][0] + u[1][0] + u[2][0], u[0][1] + u[1][1] + u[2][1]];
-    let key = |p: &V2<DD>| cross(c, *p) / dot(c, *p);
+    let key = |p: &V2<DD>| DD::atan2(cross(c, *p), dot(c, *p));
     points.sort_by(|a, b| {
         key(a)
             .hi
             .total_cmp(&key(b).hi)
             .then(key(a).lo.total_cmp(&key(b).lo))
     });
+    // Pieces run between unit directions: `|q(s)|` then stays near 1 and its branch point
+    // (q = 0) far from the piece. Between the points themselves (a vertex at twice the
+    // distance of a circle crossing), the angular integrand of a grazing cap, small on the
+    // piece but not on the complex plane around it, would need many more nodes.
+    for p in points.iter_mut() {
+        let n = dot(*p, *p).sqrt();
+        *p = [p[0] / n, p[1] / n];
+    }
     let nodes = gauss_legendre_dd();
     let half = DD::from_f64(0.5);
     let mut acc: Weights = ([DD::ZERO; 3], [[DD::ZERO; 2]; 3]);
@@ -222,6 +253,9 @@ fn fan<K: Kernel>(n: &Normalized) -> Weights {
             }
             // Cut the chord where it crosses the circles: t = b/|dir|.
             let len = dot(dir, dir).sqrt();
+            if (t_in * len).hi >= 1.0 {
+                continue; // the ray meets the triangle outside the support
+            }
             let mut cuts = vec![t_in];
             for &b in &circles {
                 let t = b / len;

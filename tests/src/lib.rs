@@ -1,6 +1,7 @@
 //! Shared helpers for the workspace-level integration tests: fixture loading and error measures.
 
 pub mod strategies;
+pub mod subdivision;
 
 use integrals::kernels::BuiltIn;
 use integrals::{with_builtin, Triangle, TriangleIntegrals};

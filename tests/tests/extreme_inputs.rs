@@ -121,31 +121,18 @@ fn never_a_panic_or_a_non_finite_output_and_vertex_order_does_not_matter() {
                     c.x,
                     c.h
                 );
-                // Reversed orientation and a rotation of the vertex list permute the weights.
-                // Slivers (area/diameter² < 1e-8) are only checked for finiteness: their
-                // barycentric weights are known not to be right to the last digit yet.
-                let [a, b, d] = c.tri;
-                let n = |v: [f64; 2]| [(v[0] - c.x[0]) / c.h, (v[1] - c.x[1]) / c.h];
-                let (a, b, d) = (n(a), n(b), n(d));
-                let area = ((b[0] - a[0]) * (d[1] - a[1]) - (b[1] - a[1]) * (d[0] - a[0])).abs();
-                let diam = [(a, b), (b, d), (d, a)]
-                    .iter()
-                    .map(|(p, q)| (p[0] - q[0]).hypot(p[1] - q[1]))
-                    .fold(0.0, f64::max);
-                if area.is_nan() || area < 1e-8 * diam * diam {
-                    continue;
-                }
+                // Reversed orientation and a rotation of the vertex list permute the weights
+                // (slivers included).
                 let [a, b, d] = c.tri;
                 for (perm, map) in [([b, d, a], [1, 2, 0]), ([a, d, b], [0, 2, 1])] {
                     let s = eval(&c, perm).expect("same input, permuted");
                     let scale_v = r.value().abs().max(1e-300);
                     for (j, &m) in map.iter().enumerate() {
                         let dv = (s.value_weights()[j] - r.value_weights()[m]).abs();
-                        // Each evaluation is within the absolute bar (2e-15) and, where the
-                        // answer is not tiny, relatively accurate: slivers are the exception
-                        // (DESIGN.md §3), hence the absolute term.
+                        // Each evaluation is right to its own size, or to far below the
+                        // absolute bar where the answer is tiny.
                         assert!(
-                            dv <= 1e-13 * scale_v + 4e-15,
+                            dv <= 1e-13 * scale_v + 1e-28,
                             "case {i}: V not permutation invariant ({dv:e}) for {:?} x={:?} h={}",
                             c.tri,
                             c.x,

@@ -96,38 +96,21 @@ fn outside_is_exactly_zero() {
     }
 }
 
-/// Relative accuracy: scaled error ≤ 1e-12 (tiny triangles included: the small-element forms
-/// are right to their own size, or to 1e-32 absolute below the 1e-20 floor).
+/// Issue 4's scaled bar on every category: scaled error ≤ 1e-12 (tiny triangles, grazing
+/// caps and slivers included: their direct forms are right to their own size, or to 1e-32
+/// absolute below the 1e-20 floor).
 #[test]
-fn scaled_error_on_well_sized_answers() {
+fn every_category_meets_the_scaled_bar() {
     let t = table();
-    for cat in [
-        "random",
-        "inside",
-        "straddle",
-        "contains_disc",
-        "scaled",
-        "huge",
-        "far_coords",
-        "outside",
-        "breakpoint",
-        "origin_on_vertex",
-        "origin_on_edge",
-        "origin_near_edge",
-        "vertex_on_circle",
-        "tiny",
-    ] {
-        for ((c, k), (_, e)) in &t {
-            if c == cat {
-                assert!(e.scaled_v <= 1e-12, "{c}/{k}: scaled V {:e}", e.scaled_v);
-                assert!(e.scaled_g <= 1e-12, "{c}/{k}: scaled G {:e}", e.scaled_g);
-            }
-        }
+    let categories: std::collections::BTreeSet<&str> = t.keys().map(|(c, _)| c.as_str()).collect();
+    assert_eq!(categories.len(), 16, "{categories:?}");
+    for ((c, k), (_, e)) in &t {
+        assert!(e.scaled_v <= 1e-12, "{c}/{k}: scaled V {:e}", e.scaled_v);
+        assert!(e.scaled_g <= 1e-12, "{c}/{k}: scaled G {:e}", e.scaled_g);
     }
 }
 
-/// Median scaled error ≤ 1e-15 per category and kernel, tiny triangles included (they go
-/// through the small-element rule); degenerate slivers are not there yet.
+/// Median scaled error ≤ 1e-15 per category and kernel, every category.
 #[test]
 fn median_scaled_error_is_at_the_last_digit() {
     let mut by: BTreeMap<(String, String), (Vec<f64>, Vec<f64>)> = BTreeMap::new();
@@ -141,9 +124,6 @@ fn median_scaled_error_is_at_the_last_digit() {
         entry.1.push(e.scaled_g);
     }
     for ((cat, k), (mut v, mut g)) in by {
-        if cat == "degenerate" {
-            continue;
-        }
         v.sort_by(f64::total_cmp);
         g.sort_by(f64::total_cmp);
         assert!(
