@@ -721,6 +721,10 @@ impl Scene {
                 ),
             ));
         }
+        if model == BoundaryModel::MlsBarycentric && ov.triangle_size.is_none() {
+            // The barycentric model needs triangles no larger than the spacing (paper §VII).
+            triangle_size = triangle_size.min(1.0);
+        }
 
         // Boundaries.
         let h = support_factor * spacing;
