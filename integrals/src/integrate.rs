@@ -181,8 +181,13 @@ pub enum Precision {
 
 /// The locally accurate direct forms, where they apply: small elements
 /// ([`crate::small_element`]) and slivers ([`crate::sliver`]).
-fn direct<K: Kernel>(n: &Normalized) -> Option<small_element::Weights> {
-    small_element::integrate::<K>(n).or_else(|| sliver::integrate::<K>(n))
+///
+/// [`Precision::Fast`] leaves grazing caps to the closed forms: they are common in a
+/// simulation (every particle within 0.01 h of a wall's reach), their answers are below
+/// ~1e-8, and the closed forms' absolute error there is far below `Fast`'s.
+fn direct<K: Kernel>(n: &Normalized, precision: Precision) -> Option<small_element::Weights> {
+    let caps = precision == Precision::Exact;
+    small_element::integrate::<K>(n, caps).or_else(|| sliver::integrate::<K>(n))
 }
 
 /// The primitives in scalar type `T` (`DD` or `f64`), `None` when every integral is zero.
@@ -242,7 +247,7 @@ pub fn value_with<K: Kernel>(
     precision: Precision,
 ) -> Result<Real, IntegralError> {
     let n = normalize(tri, x, h)?;
-    if let Some((v, _)) = n.as_ref().and_then(direct::<K>) {
+    if let Some((v, _)) = n.as_ref().and_then(|n| direct::<K>(n, precision)) {
         return Ok((v[0] + v[1] + v[2]).to_f64());
     }
     Ok(primitives::<K>(&n, Terms::VALUE, precision).map_or(0.0, |p| p.m0.to_f64()))
@@ -281,7 +286,7 @@ fn value_and_gradient_inner<K: Kernel>(
     precision: Precision,
 ) -> Result<ValueGradient, IntegralError> {
     let n = normalize(tri, x, h)?;
-    if let Some((v, g)) = n.as_ref().and_then(direct::<K>) {
+    if let Some((v, g)) = n.as_ref().and_then(|n| direct::<K>(n, precision)) {
         let sum = |c: usize| (g[0][c] + g[1][c] + g[2][c]).to_f64() / h;
         return Ok(ValueGradient {
             value: (v[0] + v[1] + v[2]).to_f64(),
@@ -346,7 +351,7 @@ fn integrate_inner<K: Kernel>(
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
     let n = normalize(tri, x, h)?;
-    if let Some((v, g)) = n.as_ref().and_then(direct::<K>) {
+    if let Some((v, g)) = n.as_ref().and_then(|n| direct::<K>(n, precision)) {
         let sum = |c: usize| (g[0][c] + g[1][c] + g[2][c]).to_f64() / h;
         return Ok(TriangleIntegrals {
             v: v.map(DD::to_f64),

@@ -52,7 +52,7 @@ pub enum Form {
 
 /// The form for this normalised triangle, `None` when it is not a small element (or lies
 /// wholly outside the support, where every integral is zero).
-pub(crate) fn form<K: Kernel>(n: &Normalized) -> Option<Form> {
+pub(crate) fn form<K: Kernel>(n: &Normalized, caps: bool) -> Option<Form> {
     let u = &n.u;
     let diam = n
         .w_dd
@@ -77,7 +77,7 @@ pub(crate) fn form<K: Kernel>(n: &Normalized) -> Option<Form> {
     // than CAP_DEPTH. The part inside is then within acos(1 − CAP_DEPTH) = 8° of the normal
     // of the edges that cut it, and the edge–circle crossings bound the pieces where rays
     // reach the support.
-    if r_min >= 1.0 - CAP_DEPTH && !contains_particle(n) {
+    if caps && r_min >= 1.0 - CAP_DEPTH && !contains_particle(n) {
         return Some(Form::Fan);
     }
     None
@@ -96,9 +96,10 @@ fn contains_particle(n: &Normalized) -> bool {
     sides.iter().all(|&s| s >= 0.0) || sides.iter().all(|&s| s <= 0.0)
 }
 
-/// `(Vᵢ, h·Gᵢ)` by the direct form of a small element, `None` if it is not one.
-pub(crate) fn integrate<K: Kernel>(n: &Normalized) -> Option<Weights> {
-    Some(match form::<K>(n)? {
+/// `(Vᵢ, h·Gᵢ)` by the direct form of a small element (or, with `caps`, of a grazing cap),
+/// `None` if it is not one.
+pub(crate) fn integrate<K: Kernel>(n: &Normalized, caps: bool) -> Option<Weights> {
+    Some(match form::<K>(n, caps)? {
         Form::Collapsed { zone } => collapsed::<K>(n, zone),
         Form::Fan => fan::<K>(n),
     })
@@ -340,13 +341,13 @@ mod tests {
                         .into_iter()
                         .fold(0.0, f64::max);
                     let tol = 1e-31 / (size * area2 / longest);
-                    if let Some(Form::Collapsed { zone }) = form::<Cubic>(&n) {
+                    if let Some(Form::Collapsed { zone }) = form::<Cubic>(&n, true) {
                         let d =
                             relative_difference(&collapsed::<Cubic>(&n, zone), &fan::<Cubic>(&n));
                         assert!(d < tol, "cubic, size {size}, {shape:?} at {c:?}: {d:e}");
                         checked += 1;
                     }
-                    if let Some(Form::Collapsed { zone }) = form::<Wendland6>(&n) {
+                    if let Some(Form::Collapsed { zone }) = form::<Wendland6>(&n, true) {
                         let d = relative_difference(
                             &collapsed::<Wendland6>(&n, zone),
                             &fan::<Wendland6>(&n),
@@ -367,14 +368,24 @@ mod tests {
         let at = |c: [f64; 2], s: f64| [c, [c[0] + s, c[1]], [c[0], c[1] + s]];
         // Across the cubic spline's breakpoint circle r = 1/2 and across the support circle.
         let n = normalized(at([0.5 - 3e-10, 0.0], 1e-9), [0.0, 0.0]);
-        assert_eq!(form::<Cubic>(&n), Some(Form::Fan));
-        assert_eq!(form::<Wendland4>(&n), Some(Form::Collapsed { zone: 0 }));
+        assert_eq!(form::<Cubic>(&n, true), Some(Form::Fan));
+        assert_eq!(
+            form::<Wendland4>(&n, true),
+            Some(Form::Collapsed { zone: 0 })
+        );
         let n = normalized(at([1.0 - 1e-10, 0.0], 1e-9), [0.0, 0.0]);
-        assert_eq!(form::<Wendland4>(&n), Some(Form::Fan));
+        assert_eq!(form::<Wendland4>(&n, true), Some(Form::Fan));
         // Not small against its distance, or wholly outside the support.
         let n = normalized(at([0.5, 0.0], 0.1), [0.0, 0.0]);
-        assert_eq!(form::<Wendland4>(&n), None);
+        assert_eq!(form::<Wendland4>(&n, true), None);
         let n = normalized(at([0.99, 0.99], 1e-6), [0.0, 0.0]);
-        assert_eq!(form::<Wendland4>(&n), None);
+        assert_eq!(form::<Wendland4>(&n, true), None);
+        // A grazing cap (an edge 0.995 from the particle), only when caps are asked for; a
+        // triangle reaching deeper is left to the closed forms.
+        let n = normalized([[0.995, -0.5], [0.995, 0.5], [1.5, 0.0]], [0.0, 0.0]);
+        assert_eq!(form::<Wendland4>(&n, true), Some(Form::Fan));
+        assert_eq!(form::<Wendland4>(&n, false), None);
+        let n = normalized([[0.95, -0.5], [0.95, 0.5], [1.5, 0.0]], [0.0, 0.0]);
+        assert_eq!(form::<Wendland4>(&n, true), None);
     }
 }
