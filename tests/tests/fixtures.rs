@@ -138,3 +138,64 @@ fn median_scaled_error_is_at_the_last_digit() {
         );
     }
 }
+
+/// Issue 4's bars on one fixture category, all six kernels: absolute `|ΔV| ≤ 2e-15`,
+/// `h|ΔG| ≤ 1e-14`; scaled ≤ 1e-12 worst and ≤ 1e-15 median.
+fn trap(category: &str) {
+    let mut by: BTreeMap<String, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+    for c in load_fixtures()
+        .into_iter()
+        .filter(|c| c.category == category)
+    {
+        let r = evaluate(&c).unwrap_or_else(|e| panic!("{}: {e}", c.id));
+        let e = errors(&c, &r);
+        assert!(e.abs_v <= 2e-15 && e.abs_g <= 1e-14, "{}: {e:?}", c.id);
+        assert!(
+            e.scaled_v <= 1e-12 && e.scaled_g <= 1e-12,
+            "{}: {e:?}",
+            c.id
+        );
+        let entry = by.entry(c.kernel.info().name.to_string()).or_default();
+        entry.0.push(e.scaled_v);
+        entry.1.push(e.scaled_g);
+    }
+    // Only the B-splines (cubic, quintic) have breakpoint circles inside the support.
+    let kernels = if category == "breakpoint" { 2 } else { 6 };
+    assert_eq!(by.len(), kernels, "{category}: every kernel has cases");
+    for (k, (mut v, mut g)) in by {
+        v.sort_by(f64::total_cmp);
+        g.sort_by(f64::total_cmp);
+        let (mv, mg) = (v[v.len() / 2], g[g.len() / 2]);
+        assert!(
+            mv <= 1e-15 && mg <= 1e-15,
+            "{category}/{k}: medians {mv:e} {mg:e}"
+        );
+    }
+}
+
+macro_rules! traps {
+    ($($name:ident => $category:literal),* $(,)?) => {
+        $(
+            #[doc = concat!("The `", $category, "` trap of DESIGN.md §3 against the fixtures.")]
+            #[test]
+            fn $name() {
+                trap($category);
+            }
+        )*
+    };
+}
+
+traps! {
+    vertex_on_the_support_circle => "vertex_on_circle",
+    tangent_and_grazing_edges => "tangent",
+    particle_on_a_vertex => "origin_on_vertex",
+    particle_on_an_edge => "origin_on_edge",
+    particle_near_an_edge => "origin_near_edge",
+    tiny_triangles => "tiny",
+    slivers_and_zero_area => "degenerate",
+    huge_triangles => "huge",
+    breakpoint_circles => "breakpoint",
+    large_coordinates_small_h => "far_coords",
+    scaled_configurations => "scaled",
+    triangles_containing_the_support => "contains_disc",
+}
