@@ -13,7 +13,7 @@ use integrals::special::owens_t;
 use integrals::{IntegralError, Triangle, TriangleIntegrals};
 use nalgebra::{Matrix2, Point2, Vector2};
 use proptest::prelude::*;
-use std::f64::consts::PI;
+use std::f64::consts::{PI, SQRT_2};
 
 type P = Point2<f64>;
 type V = Vector2<f64>;
@@ -596,6 +596,35 @@ fn zero_area_triangles_give_exact_zeros() {
     }
 }
 
+/// Beyond 40 standard deviations (in `z = √2 c (x' − x)/h`) on one side every integral rounds
+/// to zero: exact zeros without the closed forms; just inside, the closed forms still run
+/// (and give the values the reference gives, here below the smallest normal number).
+#[test]
+fn triangles_beyond_the_underflow_distance_give_exact_zeros() {
+    let g = Gaussian { c: 2.5 };
+    let (x, h) = (P::new(0.1, -0.2), 0.8);
+    let width = h / (SQRT_2 * g.c); // one unit of z
+    for (dx, dy) in [(1.0, 0.0), (-1.0, 0.0), (0.0, 1.0), (0.0, -1.0)] {
+        let at = |d: f64, s: f64, t: f64| P::new(x.x + dx * d + dy * s, x.y + dy * d + dx * t);
+        let far = Triangle::new(
+            at(40.001 * width, 0.0, 0.0),
+            at(41.0 * width, 1.0, 0.5),
+            at(45.0 * width, -1.0, 2.0),
+        );
+        assert_eq!(g.method(&far, x, h).unwrap(), Method::Zero);
+        let r = g.integrate(&far, x, h).unwrap();
+        assert_eq!(r.value_weights(), [0.0; 3]);
+        assert_eq!(r.gradient_weights(), [V::zeros(); 3]);
+        let near = Triangle::new(
+            at(39.9 * width, 0.0, 0.0),
+            at(41.0 * width, 1.0, 0.5),
+            at(45.0 * width, -1.0, 2.0),
+        );
+        assert_ne!(g.method(&near, x, h).unwrap(), Method::Zero);
+        assert!(g.integrate(&near, x, h).unwrap().value() < 1e-300);
+    }
+}
+
 #[test]
 fn invalid_input_is_an_error() {
     let t = tri([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
@@ -738,7 +767,9 @@ proptest! {
                 prop_assert!(r.value().is_finite() && r.gradient().iter().all(|a| a.is_finite()));
                 prop_assert!(r.value_weights().iter().all(|a| a.is_finite()));
                 prop_assert!(r.gradient_weights().iter().all(|g| g.iter().all(|a| a.is_finite())));
-                prop_assert!(r.value() >= -1e-15 && r.value() <= 1.0 + 1e-15, "{}", r.value());
+                // (Within 1e-13: thousands of direct-rule cells over a triangle 1e100 widths
+                // long, at c = 1e-125, are right to ~5e-14.)
+                prop_assert!(r.value() >= -1e-13 && r.value() <= 1.0 + 1e-13, "{}", r.value());
             }
             Err(e) => prop_assert!(matches!(e, IntegralError::Overflow), "{e}"),
         }

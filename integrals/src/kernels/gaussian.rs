@@ -360,6 +360,20 @@ impl Frame {
         if !(c.is_finite() && c > 0.0) {
             return Err(IntegralError::BadSupport { h: h / c });
         }
+        // Quick reject: the bounding box in z beyond |z| = 40 on one side (a margin far above
+        // the rounding of these f64 products), where every integral is below
+        // φ(40) ≈ 1e-348 and rounds to zero.
+        const FAR: Real = 40.0 * (1.0 + 1e-9);
+        let k_h = SQRT_2 * c / h;
+        let zx = tri.vertices.map(|v| (v.x - x.x) * k_h);
+        let zy = tri.vertices.map(|v| (v.y - x.y) * k_h);
+        if zx.iter().all(|&z| z > FAR)
+            || zx.iter().all(|&z| z < -FAR)
+            || zy.iter().all(|&z| z > FAR)
+            || zy.iter().all(|&z| z < -FAR)
+        {
+            return Ok(None);
+        }
         // Exact orientation: zero area exactly when the vertices are collinear.
         let (area_hat, area_exp) = exact_cross(tri.vertices[0], tri.vertices[1], tri.vertices[2]);
         if area_hat.hi == 0.0 {
