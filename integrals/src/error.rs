@@ -18,7 +18,8 @@ pub enum IntegralError {
         h: f64,
     },
     /// A result is beyond the `f64` range: the normalised coordinates `(v - x)/h` overflow
-    /// (e.g. `h = 1e-300` with `|v - x| = 1e10`), or a gradient (units `1/h`) does.
+    /// or exceed 1e150 (e.g. `h = 1e-300` with `|v - x| = 1e-140`), or a gradient (units
+    /// `1/h`) does.
     Overflow,
 }
 

@@ -91,6 +91,9 @@ pub(crate) struct Normalized {
     pub w_dd: [V2<DD>; 3],
 }
 
+/// Largest normalised coordinate `|(v − x)/h|` accepted (beyond it, squares overflow).
+const U_LIMIT: f64 = 1e150;
+
 /// `Ok(None)` for an exactly degenerate triangle (every integral is exactly zero).
 pub(crate) fn normalize(
     tri: &Triangle,
@@ -155,6 +158,11 @@ pub(crate) fn normalize(
         *ud = [DD::diff(v.x, x.x).div_f64(h), DD::diff(v.y, x.y).div_f64(h)];
         *ui = Point::new(ud[0].to_f64(), ud[1].to_f64());
         if !(ui.x.is_finite() && ui.y.is_finite() && ud[0].lo.is_finite() && ud[1].lo.is_finite()) {
+            return Err(IntegralError::Overflow);
+        }
+        // Squared distances (classification, edge frames) must not overflow: a triangle
+        // reaching beyond 1e150 support radii is out of range (rather than a wrong answer).
+        if ui.x.abs() > U_LIMIT || ui.y.abs() > U_LIMIT {
             return Err(IntegralError::Overflow);
         }
     }
@@ -247,10 +255,15 @@ pub fn value_with<K: Kernel>(
     precision: Precision,
 ) -> Result<Real, IntegralError> {
     let n = normalize(tri, x, h)?;
-    if let Some((v, _)) = n.as_ref().and_then(|n| direct::<K>(n, precision)) {
-        return Ok((v[0] + v[1] + v[2]).to_f64());
+    let m0 = match n.as_ref().and_then(|n| direct::<K>(n, precision)) {
+        Some((v, _)) => (v[0] + v[1] + v[2]).to_f64(),
+        None => primitives::<K>(&n, Terms::VALUE, precision).map_or(0.0, |p| p.m0.to_f64()),
+    };
+    if m0.is_finite() {
+        Ok(m0)
+    } else {
+        Err(IntegralError::Overflow)
     }
-    Ok(primitives::<K>(&n, Terms::VALUE, precision).map_or(0.0, |p| p.m0.to_f64()))
 }
 
 /// `M0` and `G0`: what a field that is constant over the triangle needs (e.g. boundary pressure

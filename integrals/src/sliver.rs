@@ -23,7 +23,7 @@
 //! (`0`, `s_F`, `L`, the crossings of the line `AB` with every circle, the foot `s₀` of the
 //! particle on that line); when the particle is clear of the line (`D > CLEARANCE·H`), each
 //! piece in `τ = asinh((s − s₀)/D)` (`r = D cosh τ` on the line, analytic in `τ`) cut into
-//! `τ`-pieces of length ≤ 1, else in `s`; 12-point Gauss–Legendre each. The weights `λᵢ` come from
+//! `τ`-pieces of length ≤ 1/3, else in `s`; 12-point Gauss–Legendre each. The weights `λᵢ` come from
 //! `(s, n)` directly, so nothing is divided by a small difference.
 
 use crate::dd::DD;
@@ -132,8 +132,11 @@ pub(crate) fn integrate<K: Kernel>(n: &Normalized) -> Option<Weights> {
         } else {
             (sa, sb)
         };
+        // τ-pieces of length ≤ 1/3: on the line r = D cosh τ, so a kernel of degree n grows
+        // like e^((n+3)τ) over a piece; at length 1 the 12-point rule loses ~1e-12 on
+        // Wendland C6 (degree 11), at 1/3 it is at rounding.
         let pieces = if graded {
-            (tb - ta).to_f64().ceil().clamp(1.0, 64.0)
+            ((tb - ta).to_f64() * 3.0).ceil().clamp(1.0, 192.0)
         } else {
             1.0
         };

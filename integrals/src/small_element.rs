@@ -26,6 +26,10 @@
 //! Every quantity is formed from differences that are small when the triangle is small
 //! (`p − uᵢ` for the barycentric coordinates, `t_out − t_in` for the ray's chord), so the
 //! relative error is about `1e-32 · distance/diameter`: `1e-20` for a triangle `1e-12` wide.
+//! The exception is the kernel itself next to the support circle, where its monomial form
+//! cancels to ~1e-32 absolute (`w ~ (1 − q)^k` is far smaller): answers there (below ~1e-40)
+//! are right to ~1e-32 times the triangle's area, within DESIGN.md §3's 1e-32 floor.
+//! The exactness of the radial rule (degree ≤ 23) holds for kernels of degree ≤ 21.
 
 use crate::dd::DD;
 use crate::edge::{gauss_legendre_dd, V2};
@@ -247,6 +251,8 @@ fn fan<K: Kernel>(n: &Normalized) -> Weights {
                     if t.lt(t_out) {
                         t_out = t;
                     }
+                } else if offset.hi > 0.0 {
+                    t_out = DD::ZERO; // parallel to the edge and outside it: misses
                 }
             }
             if !t_in.lt(t_out) || !t_out.hi.is_finite() {

@@ -66,7 +66,13 @@ fn candidate(rng: &mut Rng) -> Case {
     let x = [rng.range(-1.0, 1.0) * xs, rng.range(-1.0, 1.0) * xs];
     // Triangle: a centre near the particle (in units of h), a size from tiny to huge.
     let centre_r = h * rng.pow10(-16.0, 1.5);
-    let size = h * rng.pow10(-13.0, 9.0);
+    // (One case in ten far beyond: up to 1e200 h, where reaching beyond 1e150 h is an
+    // overflow error, never a wrong answer.)
+    let size = if rng.unit() < 0.1 {
+        h * rng.pow10(9.0, 200.0)
+    } else {
+        h * rng.pow10(-13.0, 9.0)
+    };
     let c = [
         x[0] + rng.range(-1.0, 1.0) * centre_r,
         x[1] + rng.range(-1.0, 1.0) * centre_r,
@@ -95,6 +101,24 @@ fn eval(c: &Case, tri: [[f64; 2]; 3]) -> Result<TriangleIntegrals, IntegralError
     with_builtin!(c.kernel, K => integrals::integrate::<K>(&t, x, c.h))
 }
 
+/// The value-only and value-and-gradient entry points on the same input: finite, or an
+/// overflow error.
+fn other_entry_points_are_finite(c: &Case) -> bool {
+    let t = Triangle::from(c.tri);
+    let x = Point2::new(c.x[0], c.x[1]);
+    let v = with_builtin!(c.kernel, K => integrals::value::<K>(&t, x, c.h));
+    let vg = with_builtin!(c.kernel, K => integrals::value_and_gradient::<K>(&t, x, c.h));
+    let v_ok = match v {
+        Ok(m0) => m0.is_finite(),
+        Err(e) => matches!(e, IntegralError::Overflow),
+    };
+    let vg_ok = match vg {
+        Ok(r) => r.value.is_finite() && r.gradient.x.is_finite() && r.gradient.y.is_finite(),
+        Err(e) => matches!(e, IntegralError::Overflow),
+    };
+    v_ok && vg_ok
+}
+
 fn finite(r: &TriangleIntegrals) -> bool {
     let g = r.gradient_weights();
     r.value_weights().iter().all(|v| v.is_finite())
@@ -111,6 +135,13 @@ fn never_a_panic_or_a_non_finite_output_and_vertex_order_does_not_matter() {
     let (mut ok, mut overflow) = (0usize, 0usize);
     for i in 0..n {
         let c = case(&mut rng);
+        assert!(
+            other_entry_points_are_finite(&c),
+            "case {i}: value or value_and_gradient not finite for {:?} x={:?} h={}",
+            c.tri,
+            c.x,
+            c.h
+        );
         match eval(&c, c.tri) {
             Ok(r) => {
                 ok += 1;
@@ -145,8 +176,9 @@ fn never_a_panic_or_a_non_finite_output_and_vertex_order_does_not_matter() {
             Err(e) => panic!("case {i}: unexpected error {e}"),
         }
     }
-    // Overflow is only for (v − x)/h beyond the f64 range; most cases are evaluated.
-    assert!(ok > n * 9 / 10, "{ok} evaluated, {overflow} overflowed");
+    // Overflow is only for (v − x)/h beyond the f64 range or beyond 1e150; most cases are
+    // evaluated.
+    assert!(ok > n * 8 / 10, "{ok} evaluated, {overflow} overflowed");
 }
 
 #[test]

@@ -54,7 +54,10 @@
 //!   dropped, cell corners in double-double and nodes by cell-local maps, cell sums added in
 //!   double-double. The Gaussian is entire, so a tiny triangle is one cell of 9 nodes,
 //!   accurate to rounding; measured relative accuracy `3e-15` on tiny triangles and `3e-14`
-//!   on slivers (`tests/gaussian.rs`).
+//!   on slivers (`tests/gaussian.rs`). A known limit: on triangles reaching ~1e100 widths
+//!   around the particle with ill-conditioned barycentric weights (only for `c` far outside
+//!   [0.1, 100] or coordinates far beyond the kernel's scale), the rule runs over thousands
+//!   of cells and its `M0` is right to ~5e-14 only (the property test's bound).
 //! - Far triangles whose edge *lines* pass much closer to the particle than the triangle
 //!   itself keep the closed forms (the direct rule would need many cells): their error is
 //!   `~ε·e^(−H²/2)` (`H` the nearest line's distance in `z`), far below `1e-14` absolute, but
@@ -361,8 +364,9 @@ impl Frame {
             return Err(IntegralError::BadSupport { h: h / c });
         }
         // Quick reject: the bounding box in z beyond |z| = 40 on one side (a margin far above
-        // the rounding of these f64 products), where every integral is below
-        // φ(40) ≈ 1e-348 and rounds to zero.
+        // the rounding of these f64 products), where M0, Vᵢ and h·Gᵢ/c are below
+        // φ(40) ≈ 1e-348: exact zeros (Gᵢ itself, ×√2c/h, may be up to ~1e-49 for h = 1e-300,
+        // far below the bar on h·G/c).
         const FAR: Real = 40.0 * (1.0 + 1e-9);
         let k_h = SQRT_2 * c / h;
         let zx = tri.vertices.map(|v| (v.x - x.x) * k_h);
