@@ -191,8 +191,8 @@ pub enum Precision {
 /// ([`crate::small_element`]) and slivers ([`crate::sliver`]).
 ///
 /// [`Precision::Fast`] leaves grazing caps to the closed forms: they are common in a
-/// simulation (every particle within 0.01 h of a wall's reach), their answers are below
-/// ~1e-8, and the closed forms' absolute error there is far below `Fast`'s.
+/// simulation (every particle within 0.05 h of a wall's reach), their answers are below
+/// ~1e-6, and the closed forms' absolute error there is far below `Fast`'s.
 fn direct<K: Kernel>(n: &Normalized, precision: Precision) -> Option<small_element::Weights> {
     let caps = precision == Precision::Exact;
     small_element::integrate::<K>(n, caps).or_else(|| sliver::integrate::<K>(n))

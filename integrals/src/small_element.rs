@@ -78,7 +78,7 @@ pub(crate) fn form<K: Kernel>(n: &Normalized, caps: bool) -> Option<Form> {
         };
     }
     // A grazing cap: the triangle (particle outside it) reaches into the support by less
-    // than CAP_DEPTH. The part inside is then within acos(1 − CAP_DEPTH) = 8° of the normal
+    // than CAP_DEPTH. The part inside is then within acos(1 − CAP_DEPTH) = 18° of the normal
     // of the edges that cut it, and the edge–circle crossings bound the pieces where rays
     // reach the support.
     if caps && r_min >= 1.0 - CAP_DEPTH && !contains_particle(n) {
@@ -88,10 +88,11 @@ pub(crate) fn form<K: Kernel>(n: &Normalized, caps: bool) -> Option<Form> {
 }
 
 /// Deepest reach into the support of a triangle that gets the fan as a grazing cap: its
-/// answers are then below ~1e-8 (the kernels vanish like `(1 − q)^k`, `k ≥ 3`), the rays
-/// that reach the support are within 8° of a cutting edge's normal, and the angular
-/// integrand's nearest singularity (rays parallel to that edge) is ten times farther.
-pub(crate) const CAP_DEPTH: f64 = 0.01;
+/// answers are then below ~1e-6 (the kernels vanish like `(1 − q)^k`, `k ≥ 3`), the rays
+/// that reach the support are within 18° of a cutting edge's normal, and the angular
+/// integrand's nearest singularity (rays parallel to that edge) is 36 sub-pieces (of ≤ 2°)
+/// away.
+pub(crate) const CAP_DEPTH: f64 = 0.05;
 
 /// Whether the particle (the origin) is inside the triangle or on its boundary.
 fn contains_particle(n: &Normalized) -> bool {
@@ -233,8 +234,15 @@ fn fan<K: Kernel>(n: &Normalized) -> Weights {
         if jac.hi == 0.0 {
             continue;
         }
-        for &(xs, ws) in nodes {
-            let s = (xs + DD::ONE) * half;
+        // Sub-pieces of at most 2° (one for a small element): a cap's angular integrand is
+        // small on the piece but larger off it in the complex plane; narrow pieces keep the
+        // rule's ellipse of convergence close.
+        let subs = (dot(delta, delta).sqrt().to_f64() / 0.035)
+            .ceil()
+            .clamp(1.0, 64.0) as usize;
+        for (sub, &(xs, ws)) in (0..subs).flat_map(|k| nodes.iter().map(move |n| (k, n))) {
+            let s = ((xs + DD::ONE) * half + DD::from_f64(sub as f64)).div_f64(subs as f64);
+            let ws = ws.div_f64(subs as f64);
             let dir = [p[0] + delta[0] * s, p[1] + delta[1] * s];
             // The ray t·dir inside the triangle: sign·(wᵢ × (t·dir − uᵢ)) ≥ 0 for each edge.
             let (mut t_in, mut t_out) = (DD::ZERO, DD::from_f64(f64::INFINITY));
@@ -391,7 +399,7 @@ mod tests {
         let n = normalized([[0.995, -0.5], [0.995, 0.5], [1.5, 0.0]], [0.0, 0.0]);
         assert_eq!(form::<Wendland4>(&n, true), Some(Form::Fan));
         assert_eq!(form::<Wendland4>(&n, false), None);
-        let n = normalized([[0.95, -0.5], [0.95, 0.5], [1.5, 0.0]], [0.0, 0.0]);
+        let n = normalized([[0.9, -0.5], [0.9, 0.5], [1.5, 0.0]], [0.0, 0.0]);
         assert_eq!(form::<Wendland4>(&n, true), None);
     }
 }

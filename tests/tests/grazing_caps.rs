@@ -1,5 +1,5 @@
 //! Tangent and grazing edges (DESIGN.md §3): a triangle outside the support whose edge dips
-//! into it by 1e-9 … 1e-2 holds answers down to 1e-80; they must be right to their own size
+//! into it by 1e-9 … 5e-2 holds answers down to 1e-80; they must be right to their own size
 //! above 1e-20 and to 1e-32 absolute below (the scaled bar of issue 4).
 //!
 //! References: the fixtures' `tangent` category (`fixtures.rs`, independent 25-digit values)
@@ -13,7 +13,7 @@ use tests::subdivision::{bisect, disagreement, eval, snap};
 /// An edge at distance `1 − depth` (in h) from the particle at the origin, the third vertex
 /// farther out; every vertex outside the support.
 fn cap(s: [f64; 6], h: f64) -> [[f64; 2]; 3] {
-    let depth = 10f64.powf(-9.0 + 7.0 * s[0]);
+    let depth = 10f64.powf(-9.0 + 7.7 * s[0]);
     let angle = std::f64::consts::TAU * s[1];
     let (n, e) = ([angle.cos(), angle.sin()], [-angle.sin(), angle.cos()]);
     let d = 1.0 - depth;
