@@ -388,12 +388,12 @@ fn accumulate<T: Scalar, const N: usize>(
 pub const MAX_ZONES: usize = 16;
 
 #[inline]
-fn dot<T: Scalar>(a: V2<T>, b: V2<T>) -> T {
+pub(crate) fn dot<T: Scalar>(a: V2<T>, b: V2<T>) -> T {
     a[0] * b[0] + a[1] * b[1]
 }
 
 #[inline]
-fn cross<T: Scalar>(a: V2<T>, b: V2<T>) -> T {
+pub(crate) fn cross<T: Scalar>(a: V2<T>, b: V2<T>) -> T {
     a[0] * b[1] - a[1] * b[0]
 }
 

@@ -27,7 +27,7 @@
 //! `(s, n)` directly, so nothing is divided by a small difference.
 
 use crate::dd::DD;
-use crate::edge::{gauss_legendre_dd, V2};
+use crate::edge::{cross, dot, gauss_legendre_dd, V2};
 use crate::integrate::Normalized;
 use crate::kernel::Kernel;
 use crate::small_element::{add_node, Weights};
@@ -38,14 +38,6 @@ pub(crate) const THIN: f64 = 1e-6;
 /// Distance of the particle from the sliver's line, in heights, beyond which the pieces are
 /// graded towards the particle's foot.
 pub(crate) const CLEARANCE: f64 = 10.0;
-
-fn cross(a: V2<DD>, b: V2<DD>) -> DD {
-    a[0] * b[1] - a[1] * b[0]
-}
-
-fn dot(a: V2<DD>, b: V2<DD>) -> DD {
-    a[0] * b[0] + a[1] * b[1]
-}
 
 /// `asinh x` in double-double.
 fn asinh(x: DD) -> DD {

@@ -32,7 +32,7 @@
 //! The exactness of the radial rule (degree ≤ 23) holds for kernels of degree ≤ 21.
 
 use crate::dd::DD;
-use crate::edge::{gauss_legendre_dd, V2};
+use crate::edge::{cross, dot, gauss_legendre_dd, V2};
 use crate::integrate::Normalized;
 use crate::kernel::Kernel;
 
@@ -108,14 +108,6 @@ pub(crate) fn integrate<K: Kernel>(n: &Normalized, caps: bool) -> Option<Weights
         Form::Collapsed { zone } => collapsed::<K>(n, zone),
         Form::Fan => fan::<K>(n),
     })
-}
-
-fn cross(a: V2<DD>, b: V2<DD>) -> DD {
-    a[0] * b[1] - a[1] * b[0]
-}
-
-fn dot(a: V2<DD>, b: V2<DD>) -> DD {
-    a[0] * b[0] + a[1] * b[1]
 }
 
 /// Adds the node `p` (at radius `rho`, in `zone`, with quadrature weight `weight`) to the
