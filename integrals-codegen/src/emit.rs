@@ -256,6 +256,20 @@ fn phi_fn(plan: &KernelPlan) -> TokenStream {
     quote!(#body)
 }
 
+/// `PHI_POLY`: the monomial coefficients of `[Φ_M0, Φ_M1, Φ_G0, Φ_G1](ρ)` per zone (the
+/// outside zone last), each rounded once to `f64` (the plain-`f64` evaluator of
+/// `Precision::Fast` builds its edge integrals from them).
+fn phi_poly(plan: &KernelPlan) -> TokenStream {
+    let zones = plan.zones.iter().map(|z| {
+        let prims = z.phi.iter().map(|p| {
+            let cs = p.coeffs().iter().map(|c| lit(coeff(c, true)));
+            quote!(&[#(#cs),*])
+        });
+        quote!([#(#prims),*])
+    });
+    quote!(&[#(#zones),*])
+}
+
 /// `fn shape`: `[w, w'](q)` in `zone` with `T::c(hi, lo)` coefficients (zero outside).
 fn shape_fn(plan: &KernelPlan) -> TokenStream {
     let c = &plan.normalization;
@@ -355,6 +369,7 @@ pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
         lit(to_f64(&(&p.to - Q::from_float(hi).unwrap_or_default())).unwrap_or(0.0))
     });
     let phi_one = plan.phi_one.iter().map(|c| lit(coeff(c, true)));
+    let phi_poly = phi_poly(plan);
     let g1_disc = lit(coeff(&plan.g1_disc, false));
     let w = piecewise_fn(plan, false);
     let dw = piecewise_fn(plan, true);
@@ -387,6 +402,7 @@ pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
             const BREAKPOINTS_LO: &'static [#real] = &[#(#breakpoints_lo),*];
             const PHI_ONE: [#real; 4] = [#(#phi_one),*];
             const G1_DISC: #real = #g1_disc;
+            const PHI_POLY: &'static [[&'static [#real]; 4]] = #phi_poly;
 
             #[inline]
             fn w(q: #real) -> #real {

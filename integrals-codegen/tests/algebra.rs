@@ -625,6 +625,12 @@ fn emitted_rationals(plan: &KernelPlan) -> Emitted {
     }
     let mut over_pi = vec![plan.normalization.clone()];
     over_pi.extend(plan.phi_one.iter().cloned());
+    // `PHI_POLY`: the same Φ coefficients rounded once (the plain-f64 fast path).
+    for zone in &plan.zones {
+        for phi in &zone.phi {
+            over_pi.extend(phi.coeffs().iter().cloned());
+        }
+    }
     for p in &plan.pieces {
         let w = p.k.scale(&plan.normalization);
         over_pi.extend(w.coeffs().iter().cloned());

@@ -8,6 +8,7 @@
 use crate::dd::DD;
 use crate::edge::{self, Primitives, Terms, V2};
 use crate::error::IntegralError;
+use crate::fast::{self, Fast};
 use crate::geometry::{classify, Situation, Triangle};
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
@@ -181,9 +182,11 @@ pub enum Precision {
     /// ordinary cases (see `docs/accuracy.md`). The default.
     #[default]
     Exact,
-    /// Plain `f64`: about 20× faster; the monomial-basis closed forms then lose digits to
-    /// cancellation, up to ~1e-12 absolute for high-order kernels on triangles that graze the
-    /// support. Enough for a simulation, not for a reference.
+    /// Plain `f64` (`crate::fast`: one recurrence per edge piece on the monomial
+    /// coefficients of `Φ`), about 50× faster. Absolute error within a small multiple of
+    /// [`fast_error_scale`](crate::fast_error_scale) (from 1.5e-15 for `poly6` to 2.6e-12 for
+    /// `wendland6`; more for the barycentric weights of thin triangles); small elements and slivers still
+    /// take the double-double direct forms. Enough for a simulation, not for a reference.
     Fast,
 }
 
@@ -254,6 +257,14 @@ pub fn value_with<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<Real, IntegralError> {
+    if precision == Precision::Fast {
+        match fast::fast_or_none::<K, { fast::VALUE }>(tri, x, h) {
+            Some(Fast::Zero) => return Ok(0.0),
+            Some(Fast::Disc(..)) => return Ok(1.0),
+            Some(Fast::Edges(p, _, _)) if p.m0.is_finite() => return Ok(p.m0),
+            _ => {}
+        }
+    }
     let n = normalize(tri, x, h)?;
     let m0 = match n.as_ref().and_then(|n| direct::<K>(n, precision)) {
         Some((v, _)) => (v[0] + v[1] + v[2]).to_f64(),
@@ -298,6 +309,29 @@ fn value_and_gradient_inner<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<ValueGradient, IntegralError> {
+    if precision == Precision::Fast {
+        match fast::fast_or_none::<K, { fast::VALUE_GRADIENT }>(tri, x, h) {
+            Some(Fast::Zero) => {
+                return Ok(ValueGradient {
+                    value: 0.0,
+                    gradient: Vector::zeros(),
+                })
+            }
+            Some(Fast::Disc(..)) => {
+                return Ok(ValueGradient {
+                    value: 1.0,
+                    gradient: Vector::zeros(),
+                })
+            }
+            Some(Fast::Edges(p, _, _)) => {
+                return Ok(ValueGradient {
+                    value: p.m0,
+                    gradient: Vector::new(p.g0[0], p.g0[1]) / h,
+                })
+            }
+            None => {}
+        }
+    }
     let n = normalize(tri, x, h)?;
     if let Some((v, g)) = n.as_ref().and_then(|n| direct::<K>(n, precision)) {
         let sum = |c: usize| (g[0][c] + g[1][c] + g[2][c]).to_f64() / h;
@@ -363,6 +397,17 @@ fn integrate_inner<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
+    if precision == Precision::Fast {
+        match fast::fast_or_none::<K, { fast::ALL }>(tri, x, h) {
+            Some(Fast::Zero) => return Ok(TriangleIntegrals::zero()),
+            Some(Fast::Disc(u, w)) => {
+                let p = Primitives::<f64>::full_support::<K>();
+                return Ok(barycentric_f64(&p, &u, &w, h));
+            }
+            Some(Fast::Edges(p, u, w)) => return Ok(barycentric_f64(&p, &u, &w, h)),
+            None => {}
+        }
+    }
     let n = normalize(tri, x, h)?;
     if let Some((v, g)) = n.as_ref().and_then(|n| direct::<K>(n, precision)) {
         let sum = |c: usize| (g[0][c] + g[1][c] + g[2][c]).to_f64() / h;
@@ -412,4 +457,35 @@ fn integrate_inner<K: Kernel>(
         m0: p.m0.to_f64(),
         g0: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
     })
+}
+
+/// The barycentric set from `f64` primitives (the fast path): `Vᵢ = αᵢ M0 + βᵢ·M1`,
+/// `h Gᵢ = αᵢ G0 + G1 βᵢ` with `λᵢ(u) = αᵢ + βᵢ·u` (DESIGN.md §1).
+fn barycentric_f64(
+    p: &Primitives<Real>,
+    u: &[V2<Real>; 3],
+    w: &[V2<Real>; 3],
+    h: Real,
+) -> TriangleIntegrals {
+    let cross = |a: V2<Real>, b: V2<Real>| a[0] * b[1] - a[1] * b[0];
+    let inv_area2 = 1.0 / cross(w[0], [-w[2][0], -w[2][1]]);
+    let mut v = [0.0; 3];
+    let mut g = [Vector::zeros(); 3];
+    let [xx, xy, yy] = p.g1;
+    for i in 0..3 {
+        let j = (i + 1) % 3;
+        let alpha = cross(u[j], w[j]) * inv_area2;
+        let beta = [-w[j][1] * inv_area2, w[j][0] * inv_area2];
+        v[i] = alpha * p.m0 + beta[0] * p.m1[0] + beta[1] * p.m1[1];
+        g[i] = Vector::new(
+            alpha * p.g0[0] + xx * beta[0] + xy * beta[1],
+            alpha * p.g0[1] + xy * beta[0] + yy * beta[1],
+        ) / h;
+    }
+    TriangleIntegrals {
+        v,
+        g,
+        m0: p.m0,
+        g0: Vector::new(p.g0[0], p.g0[1]) / h,
+    }
 }

@@ -60,6 +60,10 @@ pub trait Kernel: Copy + Default + core::fmt::Debug + Send + Sync + 'static {
     const PHI_ONE: [Real; 4];
     /// `π·Φ_G1(1)`: the whole support disc has `G1 = G1_DISC · I` (a rational, rounded once).
     const G1_DISC: Real;
+    /// `[Φ_M0, Φ_M1, Φ_G0, Φ_G1]` per zone (the outside zone last) as monomial coefficients in
+    /// `ρ` (index = power), each rounded once to `f64`: the input of the plain-`f64` evaluator
+    /// (`Precision::Fast`).
+    const PHI_POLY: &'static [[&'static [Real]; 4]];
 
     /// `w(q) = C·k(q)` on unit support (zero for `q ≥ 1`).
     fn w(q: Real) -> Real;

@@ -21,6 +21,7 @@ pub mod catalog;
 pub mod dd;
 pub mod edge;
 mod error;
+mod fast;
 pub mod geometry;
 mod integrate;
 pub mod jsonl;
@@ -35,6 +36,7 @@ mod small_element;
 pub mod special;
 
 pub use error::IntegralError;
+pub use fast::fast_error_scale;
 pub use geometry::Triangle;
 pub use integrate::{
     integrate, integrate_with, value, value_and_gradient, value_and_gradient_with, value_with,

@@ -1,0 +1,133 @@
+//! `Precision::Fast` (the plain-`f64` recurrence of `integrals::fast`) against the default
+//! double-double path, which shares no code with it beyond input validation: a different
+//! algorithm (generated closed forms in `(s, d, ρ)` rather than a recurrence on the monomial
+//! coefficients of `Φ`) in a different arithmetic.
+//!
+//! Tolerances: `4 · fast_error_scale::<K>()` absolute for `M0` and `h·G0`, the same times
+//! `max(1, (1 + r)/η)` for the barycentric weights, with `r` the largest vertex distance and
+//! `η` the smallest height of the triangle in units of `h` (see `integrals::fast_error_scale`). The case
+//! count scales with `FAST_CASES` (default 6 000 per kernel).
+
+use integrals::kernels::BuiltIn;
+use integrals::{with_builtin, Precision, Triangle};
+use nalgebra::Point2;
+use tests::strategies::{ordinary, Config, SplitMix64};
+
+fn cases() -> usize {
+    std::env::var("FAST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(6000)
+}
+
+/// A harsher configuration than `ordinary`: vertices anywhere within `3h` (thin, obtuse and
+/// grazing triangles included), and the particle anywhere within `0.5h` of the origin.
+fn wild(r: &mut SplitMix64) -> Config {
+    let scale = [0.3, 1.0, 3.0][(r.unit() * 3.0) as usize % 3];
+    let mut p = || {
+        [
+            (r.unit() - 0.5) * 2.0 * scale,
+            (r.unit() - 0.5) * 2.0 * scale,
+        ]
+    };
+    let tri = [p(), p(), p()];
+    let x = [(r.unit() - 0.5) * 0.5, (r.unit() - 0.5) * 0.5];
+    Config { x, h: 1.0, tri }
+}
+
+/// Worst error over the cases, in units of the tolerance (must stay ≤ 1).
+fn worst_ratio(k: BuiltIn, configs: &[Config]) -> (f64, Config) {
+    with_builtin!(k, K => {
+        let scale = 4.0 * integrals::fast_error_scale::<K>();
+        let mut worst = (0.0, configs[0]);
+        for c in configs {
+            let (tri, x, h) = (c.triangle(), c.particle(), c.h);
+            let exact = integrals::integrate_with::<K>(&tri, x, h, Precision::Exact).unwrap();
+            let fast = integrals::integrate_with::<K>(&tri, x, h, Precision::Fast).unwrap();
+            let value = integrals::value_with::<K>(&tri, x, h, Precision::Fast).unwrap();
+            let vg = integrals::value_and_gradient_with::<K>(&tri, x, h, Precision::Fast).unwrap();
+            let [a, b, cc] = tri.vertices;
+            let area2 = (b - a).perp(&(cc - a)).abs();
+            let l = (b - a).norm().max((cc - b).norm()).max((a - cc).norm());
+            let r = [a, b, cc].iter().map(|v| (v - x).norm()).fold(0.0, f64::max);
+            let amp = ((h + r) / (area2 / l)).max(1.0);
+            let mut r: f64 = 0.0;
+            for m0 in [fast.value(), value, vg.value] {
+                r = r.max((m0 - exact.value()).abs() / scale);
+            }
+            for g0 in [fast.gradient(), vg.gradient] {
+                r = r.max((g0 - exact.gradient()).norm() * h / scale);
+            }
+            for i in 0..3 {
+                r = r.max((fast.value_weights()[i] - exact.value_weights()[i]).abs() / (scale * amp));
+                let dg = fast.gradient_weights()[i] - exact.gradient_weights()[i];
+                r = r.max(dg.norm() * h / (scale * amp));
+            }
+            // Exact zeros stay exact zeros.
+            if exact.value() == 0.0 {
+                assert_eq!(fast.value(), 0.0, "{c:?}");
+            }
+            if r > worst.0 {
+                worst = (r, *c);
+            }
+        }
+        worst
+    })
+}
+
+#[test]
+fn fast_agrees_with_double_double_on_ordinary_configurations() {
+    let mut r = SplitMix64(0xFA57_0001);
+    let configs: Vec<Config> = (0..cases()).map(|_| ordinary(r.units())).collect();
+    for k in BuiltIn::ALL {
+        let (ratio, c) = worst_ratio(k, &configs);
+        assert!(ratio <= 1.0, "{k:?}: {ratio:.2} × tolerance at {c:?}");
+    }
+}
+
+#[test]
+fn fast_agrees_with_double_double_on_wild_configurations() {
+    let mut r = SplitMix64(0xFA57_0002);
+    let configs: Vec<Config> = (0..cases()).map(|_| wild(&mut r)).collect();
+    for k in BuiltIn::ALL {
+        let (ratio, c) = worst_ratio(k, &configs);
+        assert!(ratio <= 1.0, "{k:?}: {ratio:.2} × tolerance at {c:?}");
+    }
+}
+
+/// Small elements and slivers leave the fast path for the double-double direct forms: their
+/// answers (far below the fast path's absolute error) stay right to their own size.
+#[test]
+fn small_elements_and_slivers_stay_relatively_accurate() {
+    let tiny = Triangle::from([[0.3, 0.2], [0.3 + 1e-7, 0.2], [0.3, 0.2 + 1e-7]]);
+    let sliver = Triangle::from([[-0.8, 0.1], [0.9, 0.1], [0.05, 0.1 + 1e-9]]);
+    for tri in [tiny, sliver] {
+        for k in BuiltIn::ALL {
+            with_builtin!(k, K => {
+                let x = Point2::new(0.0, 0.0);
+                let e = integrals::integrate_with::<K>(&tri, x, 1.0, Precision::Exact).unwrap();
+                let f = integrals::integrate_with::<K>(&tri, x, 1.0, Precision::Fast).unwrap();
+                assert!(e.value() > 0.0);
+                assert!((f.value() - e.value()).abs() <= 1e-14 * e.value(), "{k:?}");
+                for i in 0..3 {
+                    let (a, b) = (f.value_weights()[i], e.value_weights()[i]);
+                    assert!((a - b).abs() <= 1e-14 * e.value(), "{k:?}");
+                }
+            });
+        }
+    }
+}
+
+/// Bad input is an error under `Fast` too (never a NaN).
+#[test]
+fn fast_reports_bad_input() {
+    let tri = Triangle::from([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+    let x = Point2::new(0.1, 0.1);
+    type K = integrals::kernels::Wendland4;
+    assert!(integrals::value_with::<K>(&tri, x, f64::NAN, Precision::Fast).is_err());
+    assert!(integrals::value_with::<K>(&tri, x, 0.0, Precision::Fast).is_err());
+    let bad = Triangle::from([[f64::NAN, 0.0], [1.0, 0.0], [0.0, 1.0]]);
+    assert!(integrals::integrate_with::<K>(&bad, x, 1.0, Precision::Fast).is_err());
+    let far = Point2::new(f64::INFINITY, 0.0);
+    assert!(integrals::value_and_gradient_with::<K>(&tri, far, 1.0, Precision::Fast).is_err());
+}
