@@ -18,7 +18,10 @@
 //! every coefficient multiplies one difference (one dot product per component and piece,
 //! instead of two evaluations of a closed form in `(s, d, ρ)`), and it is stable: inside the
 //! support `m d²/(m + 1) < 1` damps the error of `ΔI_{m−2}`, and every term is at most
-//! `O(1)`. Only pieces that need them call `ln` (odd powers) and `atan2` (a constant in `Φ`).
+//! `O(1)`. Only pieces that need them call `ln` (odd powers); the angles that constant
+//! `Φ` terms need (the outside zone) are summed per zone over the whole triangle with one
+//! `atan2` ([`Angles`]). The inside pieces of a triangle run the recurrence side by side, in
+//! [`LANES`] lanes of plain arrays that the compiler vectorises ([`poly_lanes`]).
 //!
 //! # Accuracy
 //! Absolute: the terms are `O(cₖ)` and the result is their sum, so the error is a small
@@ -249,14 +252,15 @@ const fn terms_of(tm: u8) -> Terms {
 }
 
 /// Angles `Δθ` of the pieces of each zone whose only angular terms are constant ones,
-/// summed over a triangle with one `atan2` per zone: the product of the unit complex
-/// numbers `e^{iΔθ}` gives the sum modulo 2π, and a sum of cheap approximations (each within
-/// 0.0015 rad) picks the branch.
+/// summed over a triangle with one `atan2` per zone: the product of the complex numbers
+/// `ρ_a ρ_b e^{iΔθ} = d² + ab + i d(b − a)` gives the sum modulo 2π, and the whole turns are
+/// counted as the product crosses the negative real axis (each `|Δθ| < π`, so one factor
+/// crosses it at most once, in the direction of the sign of `d(b − a)`).
 struct Angles {
     used: u32,
     re: [Real; ZONES],
     im: [Real; ZONES],
-    approx: [Real; ZONES],
+    turns: [i32; ZONES],
 }
 
 impl Angles {
@@ -266,52 +270,39 @@ impl Angles {
             used: 0,
             re: [1.0; ZONES],
             im: [0.0; ZONES],
-            approx: [0.0; ZONES],
+            turns: [0; ZONES],
         }
     }
 
-    /// Adds `Δθ = atan(b/d) − atan(a/d)`, i.e. `e^{iΔθ} = (d² + ab + i d(b − a))/(ρ_a ρ_b)`.
-    #[inline]
+    /// Adds `Δθ = atan(b/d) − atan(a/d)`.
+    #[inline(always)]
     fn add(&mut self, zone: usize, d: Real, a: End, b: End) {
-        let k = 1.0 / (a.rho * b.rho);
-        let (c, s) = ((d * d + a.s * b.s) * k, d * (b.s - a.s) * k);
+        let (c, s) = (d * d + a.s * b.s, d * (b.s - a.s));
         let (re, im) = (self.re[zone], self.im[zone]);
-        self.re[zone] = re * c - im * s;
-        self.im[zone] = re * s + im * c;
-        self.approx[zone] += approx_atan2(s, c);
+        let (mut nre, mut nim) = (re * c - im * s, re * s + im * c);
+        // The lower half-plane is `im < 0` or `im = −0` (where atan2 gives −π).
+        let (was_low, is_low) = (im.is_sign_negative(), nim.is_sign_negative());
+        if s > 0.0 && !was_low && is_low {
+            self.turns[zone] += 1;
+        } else if s < 0.0 && was_low && !is_low {
+            self.turns[zone] -= 1;
+        }
+        // Keep the product's magnitude in range (|c + is| = ρ_a ρ_b can be ~1e300).
+        let m = nre.abs() + nim.abs();
+        if !(1e-150..=1e150).contains(&m) {
+            nre /= m;
+            nim /= m;
+        }
+        self.re[zone] = nre;
+        self.im[zone] = nim;
         self.used |= 1 << zone;
     }
 
     /// The sum of the angles of `zone`.
     #[inline]
     fn total(&self, zone: usize) -> Real {
-        let t = self.im[zone].atan2(self.re[zone]);
         let tau = 2.0 * std::f64::consts::PI;
-        // Nearest whole number of turns (|·| ≤ a few; a truncating cast is cheaper than
-        // `round` on baseline x86-64).
-        let turns = (((self.approx[zone] - t) / tau + 64.5) as i64 - 64) as Real;
-        t + tau * turns
-    }
-}
-
-/// `atan2(y, x)` within 0.0015 rad (branch selection only), for `(x, y) ≠ 0`.
-#[inline]
-fn approx_atan2(y: Real, x: Real) -> Real {
-    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-    let (ax, ay) = (x.abs(), y.abs());
-    let (num, den) = if ay <= ax { (ay, ax) } else { (ax, ay) };
-    let z = num / den;
-    let mut a = FRAC_PI_4 * z - z * (z - 1.0) * (0.2447 + 0.0663 * z);
-    if ay > ax {
-        a = FRAC_PI_2 - a;
-    }
-    if x < 0.0 {
-        a = PI - a;
-    }
-    if y < 0.0 {
-        -a
-    } else {
-        a
+        self.im[zone].atan2(self.re[zone]) + tau * self.turns[zone] as Real
     }
 }
 
@@ -343,9 +334,161 @@ fn delta_log(d: Real, a: End, b: End) -> Real {
     }
 }
 
-/// Adds the integral over the piece `[a, b]` of `zone` to `acc`.
+/// Up to [`LANES`] pieces of one zone in lanes (structure of arrays); unused lanes are
+/// empty pieces (`a = b = 0`, `ρ = 1`, `d = 0`), which contribute nothing.
+#[derive(Clone, Copy)]
+struct Lanes {
+    edge: [usize; LANES],
+    d: [Real; LANES],
+    sa: [Real; LANES],
+    ra: [Real; LANES],
+    sb: [Real; LANES],
+    rb: [Real; LANES],
+}
+
+const EMPTY_LANES: Lanes = Lanes {
+    edge: [0; LANES],
+    d: [0.0; LANES],
+    sa: [0.0; LANES],
+    ra: [1.0; LANES],
+    sb: [0.0; LANES],
+    rb: [1.0; LANES],
+};
+
+impl Lanes {
+    #[inline(always)]
+    fn set(&mut self, l: usize, edge: usize, d: Real, a: End, b: End) {
+        self.edge[l] = edge;
+        self.d[l] = d;
+        self.sa[l] = a.s;
+        self.ra[l] = a.rho;
+        self.sb[l] = b.s;
+        self.rb[l] = b.rho;
+    }
+}
+
+/// Pieces evaluated side by side (the loop bodies are plain arrays, which the compiler turns
+/// into SIMD operations).
+const LANES: usize = 4;
+
+/// Inside pieces of one triangle: each edge crosses each of at most `ZONES − 1` circles at
+/// most twice.
+const MAX_PIECES: usize = 3 * (2 * (ZONES - 1) - 1);
+
+/// The polynomial part (powers `m ≥ −1`) of the integrals over [`LANES`] pieces of the same
+/// zone, in their edge frames, added to `acc[piece.edge]`.
 #[inline(always)]
-fn add_piece<K: Kernel, const TM: u8>(
+fn poly_lanes<K: Kernel, const TM: u8>(acc: &mut [EdgeSum; 3], zone: usize, p: &Lanes) {
+    let terms = terms_of(TM);
+    let tb = &<K as FastPlan>::TABLES[zone];
+    let used = [true, terms.m1, terms.g0, terms.g1];
+    let (mut steps, mut log) = (0, false);
+    for ((&u, &n), &l) in used.iter().zip(&tb.steps).zip(&tb.log) {
+        if u {
+            steps = steps.max(n);
+            log |= l;
+        }
+    }
+    let steps = steps.min(WIDTH);
+    if steps == 0 {
+        return;
+    }
+    let (d, sa, ra, sb, rb) = (p.d, p.sa, p.ra, p.sb, p.rb);
+    let mut d2 = [0.0; LANES];
+    let mut lg = [0.0; LANES];
+    for l in 0..LANES {
+        d2[l] = d[l] * d[l];
+        if log && sb[l] > sa[l] {
+            let a = End {
+                s: sa[l],
+                rho: ra[l],
+            };
+            let b = End {
+                s: sb[l],
+                rho: rb[l],
+            };
+            lg[l] = delta_log(d[l], a, b);
+        }
+    }
+    let z = [0.0; LANES];
+    let (mut m0, mut vn0, mut vn1, mut ve0, mut ve1, mut nn, mut ne, mut ee) =
+        (z, z, z, z, z, z, z, z);
+    // t = 0: ΔI₋₁.
+    for l in 0..LANES {
+        m0[l] = tb.m0[0] * lg[l];
+        vn0[l] = tb.vn[0][0] * lg[l];
+        vn1[l] = tb.vn[1][0] * lg[l];
+        nn[l] = tb.nn[0] * lg[l];
+        ee[l] = tb.ee[0] * lg[l];
+    }
+    // Recurrence: `i1 = ΔI_{t−1}`, `i2 = ΔI_{t−2}`, `i3 = ΔI_{t−3}`; `dr = Δρᵗ`.
+    let (mut i3, mut i2) = (z, lg);
+    let (mut pa, mut pb) = ([1.0; LANES], [1.0; LANES]);
+    for t in 1..steps {
+        let mut i1 = z;
+        let f = (t - 1) as Real;
+        let inv = INV[t - 1];
+        for l in 0..LANES {
+            // ΔI_{t−1} = (Δ(s ρ^{t−1}) + (t − 1) d² ΔI_{t−3}) / t, with ΔI₀ = Δs.
+            i1[l] = (sb[l] * pb[l] - sa[l] * pa[l] + f * d2[l] * i3[l]) * inv;
+            pa[l] *= ra[l];
+            pb[l] *= rb[l];
+        }
+        let c = [
+            tb.m0[t],
+            tb.vn[0][t],
+            tb.ve[0][t],
+            tb.vn[1][t],
+            tb.ve[1][t],
+            tb.nn[t],
+            tb.ne[t],
+            tb.ee[t],
+        ];
+        for l in 0..LANES {
+            let dr = pb[l] - pa[l];
+            m0[l] += c[0] * i1[l];
+            if terms.m1 {
+                vn0[l] += c[1] * i1[l];
+                ve0[l] += c[2] * dr;
+            }
+            if terms.g0 {
+                vn1[l] += c[3] * i1[l];
+                ve1[l] += c[4] * dr;
+            }
+            if terms.g1 {
+                nn[l] += c[5] * i1[l];
+                ne[l] += c[6] * dr;
+                ee[l] += c[7] * i1[l];
+            }
+        }
+        i3 = i2;
+        i2 = i1;
+    }
+    for l in 0..LANES {
+        let a = &mut acc[p.edge[l]];
+        let (d, d2) = (d[l], d2[l]);
+        a.m0 += d * m0[l];
+        if terms.m1 {
+            a.m1[0] += d2 * vn0[l];
+            a.m1[1] += d * ve0[l];
+        }
+        if terms.g0 {
+            a.g0[0] += d2 * vn1[l];
+            a.g0[1] += d * ve1[l];
+        }
+        if terms.g1 {
+            let nn = d2 * d * nn[l];
+            a.g1[0] += nn;
+            a.g1[1] += d2 * ne[l];
+            a.g1[2] += d * ee[l] - nn;
+        }
+    }
+}
+
+/// Adds the negative powers of the piece `[a, b]` of `zone` (the constant, linear and
+/// quadratic `Φ` terms: the outside zone, and zones away from the particle) to `acc`.
+#[inline(always)]
+fn low_piece<K: Kernel, const TM: u8>(
     acc: &mut EdgeSum,
     angles: &mut Angles,
     zone: usize,
@@ -356,64 +499,13 @@ fn add_piece<K: Kernel, const TM: u8>(
     let terms = terms_of(TM);
     let tb = &<K as FastPlan>::TABLES[zone];
     let used = [true, terms.m1, terms.g0, terms.g1];
-    let (mut steps, mut log) = (0, false);
     let mut low = [[0.0; 3]; 4];
     for p in 0..4 {
         if used[p] {
-            steps = steps.max(tb.steps[p]);
-            log |= tb.log[p];
             low[p] = tb.low[p];
         }
     }
-    let steps = steps.min(WIDTH);
     let d2 = d * d;
-    // Recurrence: at step t, `i1 = ΔI_{t−1}`, `i2 = ΔI_{t−2}`, `i3 = ΔI_{t−3}`; `dr = Δρᵗ`.
-    let (mut m0, mut vn, mut ve, mut nn, mut ne, mut ee) = (0.0, [0.0; 2], [0.0; 2], 0.0, 0.0, 0.0);
-    if steps >= 1 {
-        let l = if log { delta_log(d, a, b) } else { 0.0 };
-        // t = 0: ΔI₋₁.
-        m0 += tb.m0[0] * l;
-        ee += tb.ee[0] * l;
-        nn += tb.nn[0] * l;
-        vn[0] += tb.vn[0][0] * l;
-        vn[1] += tb.vn[1][0] * l;
-        let (mut i3, mut i2) = (0.0, l);
-        let (mut pa, mut pb) = (1.0, 1.0);
-        for t in 1..steps {
-            // ΔI_{t−1} = (Δ(s ρ^{t−1}) + (t − 1) d² ΔI_{t−3}) / t, with ΔI₀ = Δs.
-            let i1 = if t == 1 {
-                b.s - a.s
-            } else {
-                (b.s * pb - a.s * pa + (t - 1) as Real * d2 * i3) * INV[t - 1]
-            };
-            pa *= a.rho;
-            pb *= b.rho;
-            let dr = pb - pa;
-            m0 += tb.m0[t] * i1;
-            if terms.m1 {
-                vn[0] += tb.vn[0][t] * i1;
-                ve[0] += tb.ve[0][t] * dr;
-            }
-            if terms.g0 {
-                vn[1] += tb.vn[1][t] * i1;
-                ve[1] += tb.ve[1][t] * dr;
-            }
-            if terms.g1 {
-                nn += tb.nn[t] * i1;
-                ne += tb.ne[t] * dr;
-                ee += tb.ee[t] * i1;
-            }
-            i3 = i2;
-            i2 = i1;
-        }
-    }
-    let mut m0 = d * m0;
-    let mut vec = [[d2 * vn[0], d * ve[0]], [d2 * vn[1], d * ve[1]]];
-    let mut nn = d2 * d * nn;
-    let mut ne = d2 * ne;
-    let mut ee = d * ee - nn;
-    // The negative powers (constant, linear and quadratic Φ terms: zones away from the
-    // particle, and the outside zone).
     // Δθ = atan(b/d) − atan(a/d): where only the constant terms of M0 and G1 need it, its
     // contribution (c₀ Δθ to M0, c₀ Δθ/2 · I to G1) is left to `angles`, which sums the
     // angles of a zone over the triangle with one atan2; linear terms need it here.
@@ -423,75 +515,117 @@ fn add_piece<K: Kernel, const TM: u8>(
     if deferred {
         angles.add(zone, d, a, b);
     }
-    if local || deferred || any_sr {
-        let th = if local {
-            (d * (b.s - a.s)).atan2(d2 + a.s * b.s)
-        } else {
-            0.0
-        };
-        let sr = b.s / b.rho - a.s / a.rho;
-        let (ira, irb) = (1.0 / a.rho, 1.0 / b.rho);
-        if local {
-            m0 += low[0][0] * th;
+    if !(local || any_sr || (terms.g1 && low[3][0] != 0.0)) {
+        return;
+    }
+    let th = if local {
+        (d * (b.s - a.s)).atan2(d2 + a.s * b.s)
+    } else {
+        0.0
+    };
+    let sr = b.s / b.rho - a.s / a.rho;
+    let (ira, irb) = (1.0 / a.rho, 1.0 / b.rho);
+    acc.m0 += low[0][0] * th;
+    for (v, c) in [&mut acc.m1, &mut acc.g0].into_iter().zip([low[1], low[2]]) {
+        // c₀: d² I₋₃ = s/ρ, d J₋₃ = −d/ρ;  c₁: d² I₋₂ = d atan, d J₋₂ = d ln ρ.
+        if c[0] != 0.0 {
+            v[0] += c[0] * sr;
+            v[1] += c[0] * d * (ira - irb);
         }
-        for (v, c) in vec.iter_mut().zip([low[1], low[2]]) {
-            // c₀: d² I₋₃ = s/ρ, d J₋₃ = −d/ρ;  c₁: d² I₋₂ = d atan, d J₋₂ = d ln ρ.
-            if c[0] != 0.0 {
-                v[0] += c[0] * sr;
-                v[1] += c[0] * d * (ira - irb);
-            }
-            if c[1] != 0.0 {
-                v[0] += c[1] * d * th;
-                v[1] += c[1] * d * (b.rho * ira).ln();
-            }
-        }
-        let [g0, g1, g2] = low[3];
-        if g0 != 0.0 {
-            // d³ I₋₄ = (atan + d s/ρ²)/2,  d² J₋₄ = −d²/(2ρ²);  ee: d I₋₂ − d³ I₋₄.
-            // (The isotropic part g₀ Δθ/2 · I is added here only when Δθ is local.)
-            let ssq = b.s * irb * irb - a.s * ira * ira;
-            let q = g0 * 0.5 * d * ssq;
-            let iso = g0 * 0.5 * th;
-            nn += iso + q;
-            ne += g0 * 0.5 * d2 * (ira * ira - irb * irb);
-            ee += iso - q;
-        }
-        if g1 != 0.0 {
-            // d³ I₋₃ = d s/ρ,  d² J₋₃ = −d²/ρ;  ee: d I₋₁ (in the loop) − d³ I₋₃.
-            nn += g1 * d * sr;
-            ne += g1 * d2 * (ira - irb);
-            ee -= g1 * d * sr;
-        }
-        if g2 != 0.0 {
-            // d³ I₋₂ = d² atan,  d² J₋₂ = d² ln ρ;  ee: d I₀ (in the loop) − d³ I₋₂.
-            nn += g2 * d2 * th;
-            ne += g2 * d2 * (b.rho * ira).ln();
-            ee -= g2 * d2 * th;
+        if c[1] != 0.0 {
+            v[0] += c[1] * d * th;
+            v[1] += c[1] * d * (b.rho * ira).ln();
         }
     }
-    acc.m0 += m0;
-    if terms.m1 {
-        acc.m1[0] += vec[0][0];
-        acc.m1[1] += vec[0][1];
+    let [g0, g1, g2] = low[3];
+    if g0 != 0.0 {
+        // d³ I₋₄ = (atan + d s/ρ²)/2,  d² J₋₄ = −d²/(2ρ²);  ee: d I₋₂ − d³ I₋₄. (The
+        // isotropic part g₀ Δθ/2 · I is added here only when Δθ is local.)
+        let ssq = b.s * irb * irb - a.s * ira * ira;
+        let q = g0 * 0.5 * d * ssq;
+        let iso = g0 * 0.5 * th;
+        acc.g1[0] += iso + q;
+        acc.g1[1] += g0 * 0.5 * d2 * (ira * ira - irb * irb);
+        acc.g1[2] += iso - q;
     }
-    if terms.g0 {
-        acc.g0[0] += vec[1][0];
-        acc.g0[1] += vec[1][1];
+    if g1 != 0.0 {
+        // d³ I₋₃ = d s/ρ,  d² J₋₃ = −d²/ρ;  ee: d I₋₁ (polynomial part) − d³ I₋₃.
+        acc.g1[0] += g1 * d * sr;
+        acc.g1[1] += g1 * d2 * (ira - irb);
+        acc.g1[2] -= g1 * d * sr;
     }
-    if terms.g1 {
-        acc.g1[0] += nn;
-        acc.g1[1] += ne;
-        acc.g1[2] += ee;
+    if g2 != 0.0 {
+        // d³ I₋₂ = d² atan,  d² J₋₂ = d² ln ρ;  ee: d I₀ (polynomial part) − d³ I₋₂.
+        acc.g1[0] += g2 * d2 * th;
+        acc.g1[1] += g2 * d2 * (b.rho * ira).ln();
+        acc.g1[2] -= g2 * d2 * th;
     }
 }
 
-/// The edge from `p` to `p + w` (normalised coordinates): its unit direction and sums.
-#[inline]
-fn edge<K: Kernel, const TM: u8>(
+/// Inside pieces of a triangle, collected for [`poly_lanes`] (at most `CAP`: 3 for a kernel
+/// of one piece, [`MAX_PIECES`] otherwise), with their zones.
+struct Pieces<const CAP: usize> {
+    n: usize,
+    zone: [usize; CAP],
+    edge: [usize; CAP],
+    d: [Real; CAP],
+    a: [End; CAP],
+    b: [End; CAP],
+}
+
+impl<const CAP: usize> Pieces<CAP> {
+    #[inline(always)]
+    fn new() -> Self {
+        let e = End { s: 0.0, rho: 1.0 };
+        Pieces {
+            n: 0,
+            zone: [0; CAP],
+            edge: [0; CAP],
+            d: [0.0; CAP],
+            a: [e; CAP],
+            b: [e; CAP],
+        }
+    }
+}
+
+/// One piece of edge `i`: its negative powers now, its polynomial part (inside zones) later.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn add_piece<K: Kernel, const TM: u8, const CAP: usize>(
+    i: usize,
+    zone: usize,
+    d: Real,
+    a: End,
+    b: End,
+    acc: &mut EdgeSum,
+    angles: &mut Angles,
+    pieces: &mut Pieces<CAP>,
+) {
+    low_piece::<K, TM>(acc, angles, zone, d, a, b);
+    // Each edge crosses each circle at most twice: CAP always suffices.
+    debug_assert!(pieces.n < CAP);
+    if zone < K::BREAKPOINTS.len() && pieces.n < CAP {
+        let n = pieces.n;
+        pieces.zone[n] = zone;
+        pieces.edge[n] = i;
+        pieces.d[n] = d;
+        pieces.a[n] = a;
+        pieces.b[n] = b;
+        pieces.n += 1;
+    }
+}
+
+/// The edge `i` from `p` to `p + w` (normalised coordinates): its negative powers go to
+/// `acc` and `angles`, its inside pieces to `pieces`; returns the unit direction.
+#[inline(always)]
+fn edge<K: Kernel, const TM: u8, const CAP: usize>(
+    i: usize,
     p: V2<Real>,
     w: V2<Real>,
+    acc: &mut EdgeSum,
     angles: &mut Angles,
-) -> Option<(V2<Real>, EdgeSum)> {
+    pieces: &mut Pieces<CAP>,
+) -> Option<V2<Real>> {
     let len2 = w[0] * w[0] + w[1] * w[1];
     if len2 == 0.0 {
         return None;
@@ -517,11 +651,32 @@ fn edge<K: Kernel, const TM: u8>(
         rho: (d2 + s1 * s1).sqrt(),
     };
     let nb = K::BREAKPOINTS.len();
-    let mut acc = EdgeSum::default();
+    let mut add = |zone: usize, a: End, b: End| {
+        add_piece::<K, TM, CAP>(i, zone, d, a, b, acc, angles, pieces);
+    };
     let ad = d.abs();
     if ad >= 1.0 {
-        add_piece::<K, TM>(&mut acc, angles, nb, d, start, end);
-        return Some((e, acc));
+        add(nb, start, end);
+        return Some(e);
+    }
+    if nb == 1 {
+        // One zone inside: at most [s0, −t], [−t, t], [t, s1].
+        let t = ((1.0 - ad) * (1.0 + ad)).sqrt();
+        let (lo, hi) = (End { s: -t, rho: 1.0 }, End { s: t, rho: 1.0 });
+        if s0 < -t {
+            add(1, start, if s1 < -t { end } else { lo });
+        }
+        if s0 < t && s1 > -t {
+            add(
+                0,
+                if s0 > -t { start } else { lo },
+                if s1 < t { end } else { hi },
+            );
+        }
+        if s1 > t {
+            add(1, if s0 > t { start } else { hi }, end);
+        }
+        return Some(e);
     }
     // Crossings t_k of the circles ρ = b_k > |d|, zones k0 … nb − 1.
     let mut t = [0.0; crate::edge::MAX_ZONES];
@@ -555,18 +710,56 @@ fn edge<K: Kernel, const TM: u8>(
         if c.s >= s1 {
             break;
         }
-        add_piece::<K, TM>(&mut acc, angles, zone_of(a, c), d, a, c);
+        add(zone_of(a, c), a, c);
         a = c;
     }
-    add_piece::<K, TM>(&mut acc, angles, zone_of(a, end), d, a, end);
-    Some((e, acc))
+    add(zone_of(a, end), a, end);
+    Some(e)
 }
 
 /// The primitives of a normalised triangle (vertices `u`, edge vectors `w`), in `f64`.
 #[inline]
 fn triangle<K: Kernel, const TM: u8>(u: &[V2<Real>; 3], w: &[V2<Real>; 3]) -> Primitives<Real> {
+    if K::BREAKPOINTS.len() == 1 {
+        triangle_with::<K, TM, 3>(u, w)
+    } else {
+        triangle_with::<K, TM, MAX_PIECES>(u, w)
+    }
+}
+
+#[inline(always)]
+fn triangle_with<K: Kernel, const TM: u8, const CAP: usize>(
+    u: &[V2<Real>; 3],
+    w: &[V2<Real>; 3],
+) -> Primitives<Real> {
     let terms = terms_of(TM);
     let mut angles = Angles::new();
+    let mut acc = [EdgeSum::default(); 3];
+    let mut pieces = Pieces::<CAP>::new();
+    let mut dirs = [None; 3];
+    for i in 0..3 {
+        dirs[i] = edge::<K, TM, CAP>(i, u[i], w[i], &mut acc[i], &mut angles, &mut pieces);
+    }
+    // The polynomial parts, zone by zone, LANES pieces at a time.
+    let nb = K::BREAKPOINTS.len();
+    for zone in 0..nb.min(ZONES) {
+        let mut lanes = EMPTY_LANES;
+        let mut n = 0;
+        for k in 0..pieces.n {
+            if pieces.zone[k] == zone {
+                lanes.set(n, pieces.edge[k], pieces.d[k], pieces.a[k], pieces.b[k]);
+                n += 1;
+                if n == LANES {
+                    poly_lanes::<K, TM>(&mut acc, zone, &lanes);
+                    lanes = EMPTY_LANES;
+                    n = 0;
+                }
+            }
+        }
+        if n > 0 {
+            poly_lanes::<K, TM>(&mut acc, zone, &lanes);
+        }
+    }
     let mut out = Primitives {
         m0: 0.0,
         m1: [0.0; 2],
@@ -574,9 +767,10 @@ fn triangle<K: Kernel, const TM: u8>(u: &[V2<Real>; 3], w: &[V2<Real>; 3]) -> Pr
         g1: [0.0; 3],
     };
     for i in 0..3 {
-        let Some((e, acc)) = edge::<K, TM>(u[i], w[i], &mut angles) else {
+        let Some(e) = dirs[i] else {
             continue;
         };
+        let acc = &acc[i];
         let nu = [e[1], -e[0]];
         out.m0 += acc.m0;
         if terms.m1 {
