@@ -1,9 +1,11 @@
 //! Uniform grids: the particle grid (a counting sort by cell, rebuilt every step) and the grid of
 //! boundary triangles (built once).
 //!
-//! Both use square cells of the support radius `h`, so every particle or triangle within `h` of a
-//! point is found in the 3 × 3 block of cells around it (particles) or in the point's own cell
-//! (triangles, which are registered in every cell they come within `h` of). Points outside the
+//! The particle grid uses square cells of half the support radius `h`, so every particle within
+//! `h` of a point is found in the 5 × 5 block of cells around it (a search area of 6.25 h²
+//! instead of the 9 h² of 3 × 3 cells of `h`: a third fewer candidates); the triangle grid uses
+//! cells of `h`, and registers each triangle in every cell it comes within `h` of, so a point's
+//! own cell lists every triangle within `h`. Points outside the
 //! domain are clamped to the border cells; clamping is 1-Lipschitz in the cell index, so no
 //! neighbour is ever missed, a stray particle only costs time.
 
@@ -92,48 +94,56 @@ impl ParticleGrid {
         }
     }
 
-    /// Counting sort of `pos` by cell. Returns the permutation `order` (sorted slot `k` holds
-    /// old particle `order[k]`); the caller reorders its arrays with it, after which
+    /// Sorts `pos` by cell. Returns the permutation `order` (sorted slot `k` holds old particle
+    /// `order[k]`); the caller reorders its arrays with it, after which
     /// [`ParticleGrid::rows`] is valid for the reordered positions.
-    pub fn sort(&mut self, pos: &[P2]) -> Vec<u32> {
-        let n = pos.len();
+    ///
+    /// The particles come sorted from the previous step and few change cells in one step, so a
+    /// stable adaptive sort of the keys (linear time on sorted runs) beats a counting sort over
+    /// all cells; the cell starts are then filled in one pass.
+    pub fn sort(&mut self, pos: &[P2], order: &mut Vec<u32>) {
         self.cell_of.clear();
         self.cell_of
             .extend(pos.iter().map(|p| self.cells.index(*p) as u32));
-        self.start.iter_mut().for_each(|s| *s = 0);
-        for &c in &self.cell_of {
-            self.start[c as usize + 1] += 1;
+        order.clear();
+        order.extend(0..pos.len() as u32);
+        let key = &self.cell_of;
+        if !key.is_sorted() {
+            order.sort_by_key(|&i| key[i as usize]);
         }
-        for c in 0..self.cells.len() {
-            self.start[c + 1] += self.start[c];
+        let mut c = 0usize;
+        for (k, &i) in order.iter().enumerate() {
+            let ci = key[i as usize] as usize;
+            while c <= ci {
+                self.start[c] = k as u32;
+                c += 1;
+            }
         }
-        let mut fill = self.start.clone();
-        let mut order = vec![0u32; n];
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            let slot = &mut fill[c as usize];
-            order[*slot as usize] = i as u32;
-            *slot += 1;
-        }
-        order
+        let n = pos.len() as u32;
+        self.start[c..].iter_mut().for_each(|s| *s = n);
     }
 
-    /// The up to three contiguous index ranges (one per cell row) of the particles in the 3 × 3
-    /// cells around `p`.
+    /// The up to `2k + 1` contiguous index ranges (one per cell row) of the particles in the
+    /// `(2k + 1)²` cells around `p`, `k` = [`ParticleGrid::REACH`]: every particle within one
+    /// support radius (two cell sizes) of `p` is in them.
     #[inline]
-    pub fn rows(&self, p: P2) -> [std::ops::Range<usize>; 3] {
+    pub fn rows(&self, p: P2) -> [std::ops::Range<usize>; 2 * Self::REACH + 1] {
+        let k = Self::REACH;
         let (cx, cy) = self.cells.coords(p);
-        let x0 = cx.saturating_sub(1);
-        let x1 = (cx + 1).min(self.cells.nx - 1);
-        let row = |dy: isize| {
-            let y = cy as isize + dy;
+        let x0 = cx.saturating_sub(k);
+        let x1 = (cx + k).min(self.cells.nx - 1);
+        std::array::from_fn(|r| {
+            let y = cy as isize + r as isize - k as isize;
             if y < 0 || y >= self.cells.ny as isize {
                 return 0..0;
             }
             let base = y as usize * self.cells.nx;
             self.start[base + x0] as usize..self.start[base + x1 + 1] as usize
-        };
-        [row(-1), row(0), row(1)]
+        })
     }
+
+    /// Cells of the particle grid per support radius (the cell size is `h / REACH`).
+    pub const REACH: usize = 2;
 }
 
 /// Boundary triangles by cell: `tris[start[c]..start[c + 1]]` are the triangles that come within
@@ -194,7 +204,7 @@ mod tests {
 
     #[test]
     fn grid_finds_every_neighbour() {
-        let cells = Cells::new(P2::new(0.0, 0.0), P2::new(1.0, 1.0), 0.1);
+        let cells = Cells::new(P2::new(0.0, 0.0), P2::new(1.0, 1.0), 0.05);
         let mut pts: Vec<P2> = (0..500)
             .map(|i| {
                 let t = i as f64;
@@ -205,7 +215,8 @@ mod tests {
             })
             .collect();
         let mut g = ParticleGrid::new(cells);
-        let order = g.sort(&pts);
+        let mut order = Vec::new();
+        g.sort(&pts, &mut order);
         pts = order.iter().map(|&i| pts[i as usize]).collect();
         for (i, p) in pts.iter().enumerate() {
             let mut found: Vec<usize> = g

@@ -211,7 +211,18 @@ pub struct Sim<K: Kernel> {
     pub rebuild_timing: [f64; 4],
     /// Unit vector from each particle to its closest boundary point (zero without a wall).
     pub wall_dir: Vec<V2>,
+    scratch: Scratch,
     _kernel: PhantomData<K>,
+}
+
+/// Buffers of the per-step reordering.
+#[derive(Debug, Default)]
+struct Scratch {
+    order: Vec<u32>,
+    p2: Vec<P2>,
+    v2: Vec<V2>,
+    u32: Vec<u32>,
+    f64: Vec<f64>,
 }
 
 #[inline]
@@ -282,7 +293,7 @@ impl<K: Kernel> Sim<K> {
             acc: vec![V2::zeros(); n],
             src: vec![0.0; n],
             press: vec![0.0; n],
-            grid: ParticleGrid::new(cells),
+            grid: ParticleGrid::new(Cells::new(lo, hi, h / ParticleGrid::REACH as f64)),
             mesh,
             tgrid,
             nb: vec![NbBlock::default(); n.div_ceil(BLOCK)],
@@ -299,6 +310,7 @@ impl<K: Kernel> Sim<K> {
             timing: [0.0; 4],
             rebuild_timing: [0.0; 4],
             wall_dir: vec![V2::zeros(); n],
+            scratch: Scratch::default(),
             _kernel: PhantomData,
         };
         sim.rebuild();
@@ -342,6 +354,25 @@ impl<K: Kernel> Sim<K> {
         let rho0 = self.rho0;
         let full: Vec<bool> = self.rho.iter().map(|r| *r >= rho0 * (1.0 - 1e-6)).collect();
         let nominal = self.nominal_mass;
+        let inv_h = 1.0 / self.h;
+        // The particles do not move here: the neighbour lists and the kernel values stay.
+        let x = &self.x;
+        let w: Vec<Vec<f64>> = self
+            .nb
+            .par_iter()
+            .enumerate()
+            .map(|(b, blk)| {
+                (0..blk.off.len() - 1)
+                    .flat_map(|l| {
+                        let xi = x[b * BLOCK + l];
+                        blk.j[blk.range(l)]
+                            .iter()
+                            .map(move |&j| kernel_w::<K>((xi - x[j as usize]).norm(), inv_h))
+                    })
+                    .collect()
+            })
+            .collect();
+        let w0 = kernel_w::<K>(0.0, inv_h);
         for _ in 0..60 {
             let mut change: f64 = 0.0;
             for ((m, r), f) in self.mass.iter_mut().zip(&self.rho).zip(&full) {
@@ -351,11 +382,29 @@ impl<K: Kernel> Sim<K> {
                     *m = new;
                 }
             }
-            self.fluid_neighbours();
+            let (mass, m0b, nb) = (&self.mass, &self.m0b, &self.nb);
+            self.rho
+                .par_chunks_mut(BLOCK)
+                .zip(w.par_iter())
+                .enumerate()
+                .for_each(|(b, (rho, wb))| {
+                    let blk = &nb[b];
+                    for (l, r) in rho.iter_mut().enumerate() {
+                        let i = b * BLOCK + l;
+                        let range = blk.range(l);
+                        let sum: f64 = blk.j[range.clone()]
+                            .iter()
+                            .zip(&wb[range])
+                            .map(|(&j, w)| mass[j as usize] * w)
+                            .sum();
+                        *r = mass[i] * w0 + sum + rho0 * m0b[i];
+                    }
+                });
             if change < 1e-9 {
                 break;
             }
         }
+        self.fluid_neighbours();
         self.mls_weights();
     }
 
@@ -427,17 +476,28 @@ impl<K: Kernel> Sim<K> {
     }
 
     fn reorder(&mut self) {
-        let order = self.grid.sort(&self.x);
-        fn permute<T: Copy + Send + Sync>(a: &mut Vec<T>, order: &[u32]) {
-            let out: Vec<T> = order.par_iter().map(|&i| a[i as usize]).collect();
-            *a = out;
+        let mut order = std::mem::take(&mut self.scratch.order);
+        self.grid.sort(&self.x, &mut order);
+        /// `a ← a[order]` through a buffer of the same type (swapped: no allocation per step).
+        fn permute<T: Copy + Send + Sync + Default>(
+            a: &mut Vec<T>,
+            order: &[u32],
+            buf: &mut Vec<T>,
+        ) {
+            buf.resize(a.len(), T::default());
+            buf.par_iter_mut()
+                .zip(order.par_iter())
+                .for_each(|(o, &i)| *o = a[i as usize]);
+            std::mem::swap(a, buf);
         }
-        permute(&mut self.x, &order);
-        permute(&mut self.v, &order);
-        permute(&mut self.id, &order);
-        permute(&mut self.kappa, &order);
-        permute(&mut self.kappa_v, &order);
-        permute(&mut self.mass, &order);
+        let sc = &mut self.scratch;
+        permute(&mut self.x, &order, &mut sc.p2);
+        permute(&mut self.v, &order, &mut sc.v2);
+        permute(&mut self.id, &order, &mut sc.u32);
+        permute(&mut self.kappa, &order, &mut sc.f64);
+        permute(&mut self.kappa_v, &order, &mut sc.f64);
+        permute(&mut self.mass, &order, &mut sc.f64);
+        self.scratch.order = order;
     }
 
     /// Boundary integrals of every particle against the triangles within `h`: only the terms the
