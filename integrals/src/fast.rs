@@ -831,24 +831,17 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
         return None;
     }
     let v = &tri.vertices;
-    let inv = 1.0 / h;
-    // Quick reject, as in `normalize` (a margin far above the rounding of (v − x)/h).
+    // Quick reject, as in `normalize` (a margin far above the rounding of (v − x)/h), on the
+    // differences themselves: no division on the way out.
     const MARGIN: Real = 1.0 + 1e-9;
-    let ux = [
-        (v[0].x - x.x) * inv,
-        (v[1].x - x.x) * inv,
-        (v[2].x - x.x) * inv,
-    ];
-    let uy = [
-        (v[0].y - x.y) * inv,
-        (v[1].y - x.y) * inv,
-        (v[2].y - x.y) * inv,
-    ];
-    let all = |c: &[Real; 3], f: fn(Real) -> bool| f(c[0]) && f(c[1]) && f(c[2]);
-    if all(&ux, |c| c > MARGIN)
-        || all(&ux, |c| c < -MARGIN)
-        || all(&uy, |c| c > MARGIN)
-        || all(&uy, |c| c < -MARGIN)
+    let m = h * MARGIN;
+    let dx = [v[0].x - x.x, v[1].x - x.x, v[2].x - x.x];
+    let dy = [v[0].y - x.y, v[1].y - x.y, v[2].y - x.y];
+    let all = |c: &[Real; 3], f: &dyn Fn(Real) -> bool| f(c[0]) && f(c[1]) && f(c[2]);
+    if all(&dx, &|c| c > m)
+        || all(&dx, &|c| c < -m)
+        || all(&dy, &|c| c > m)
+        || all(&dy, &|c| c < -m)
     {
         // NaN fails every comparison, so invalid input never gets here.
         return (h.is_finite() && h > 0.0 && x.x.is_finite() && x.y.is_finite() && {
@@ -856,6 +849,9 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
         })
         .then_some(Fast::Zero);
     }
+    let inv = 1.0 / h;
+    let ux = dx.map(|c| c * inv);
+    let uy = dy.map(|c| c * inv);
     const LIMIT: Real = 1e150;
     let ok =
         h.is_finite() && h > 0.0 && h >= 1e-150 && ux.iter().chain(&uy).all(|c| c.abs() <= LIMIT);
@@ -876,6 +872,16 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
         } else {
             None
         };
+    }
+    // Cheap reject: the particle beyond one edge's line by more than the support radius
+    // (`σ (u × w) < −|w|`, squared, with the same margin).
+    let sigma = area2.signum();
+    for i in 0..3 {
+        let c = sigma * (u[i][0] * w[i][1] - u[i][1] * w[i][0]);
+        let l2 = w[i][0] * w[i][0] + w[i][1] * w[i][1];
+        if c < 0.0 && c * c > l2 * (MARGIN * MARGIN) {
+            return Some(Fast::Zero);
+        }
     }
     // Squared distance from the particle to each edge (segment), and squared lengths.
     let mut r2_min = Real::INFINITY;

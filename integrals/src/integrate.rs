@@ -62,6 +62,11 @@ impl TriangleIntegrals {
         TriangleIntegrals { v, g, m0, g0 }
     }
 
+    fn is_finite(&self) -> bool {
+        let finite = |g: &Vector| g.x.is_finite() && g.y.is_finite();
+        self.v.iter().all(|v| v.is_finite()) && self.g.iter().all(finite) && finite(&self.g0)
+    }
+
     fn zero() -> Self {
         TriangleIntegrals {
             v: [0.0; 3],
@@ -381,6 +386,24 @@ pub fn integrate_with<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
+    if precision == Precision::Fast {
+        match fast::fast_or_none::<K, { fast::ALL }>(tri, x, h) {
+            Some(Fast::Zero) => return Ok(TriangleIntegrals::zero()),
+            Some(Fast::Disc(u, w)) => {
+                let p = Primitives::<f64>::full_support::<K>();
+                return Ok(barycentric_f64(&p, &u, &w, h));
+            }
+            Some(Fast::Edges(p, u, w)) => {
+                // (Never non-finite in the fast path's range; if it were, the general path
+                // decides.)
+                let r = barycentric_f64(&p, &u, &w, h);
+                if r.is_finite() {
+                    return Ok(r);
+                }
+            }
+            _ => {}
+        }
+    }
     let r = integrate_inner::<K>(tri, x, h, precision)?;
     let finite = |g: &Vector| g.x.is_finite() && g.y.is_finite();
     // Gradients carry 1/h: with h near the bottom of the f64 range they can overflow.
@@ -397,17 +420,6 @@ fn integrate_inner<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
-    if precision == Precision::Fast {
-        match fast::fast_or_none::<K, { fast::ALL }>(tri, x, h) {
-            Some(Fast::Zero) => return Ok(TriangleIntegrals::zero()),
-            Some(Fast::Disc(u, w)) => {
-                let p = Primitives::<f64>::full_support::<K>();
-                return Ok(barycentric_f64(&p, &u, &w, h));
-            }
-            Some(Fast::Edges(p, u, w)) => return Ok(barycentric_f64(&p, &u, &w, h)),
-            None => {}
-        }
-    }
     let n = normalize(tri, x, h)?;
     if let Some((v, g)) = n.as_ref().and_then(|n| direct::<K>(n, precision)) {
         let sum = |c: usize| (g[0][c] + g[1][c] + g[2][c]).to_f64() / h;

@@ -5,7 +5,7 @@
 //!   which is Sun's fdlibm algorithm: rational approximations). Checked in the tests against
 //!   double-double references: `erf` within 0.62 ulp, `erfc` within 1.92 ulp (relative error
 //!   below `4.3e-16` down to `x = 26`).
-//! - [`owens_t`]: Owen's T function by the method of Patefield & Tandy (2000), see
+//! - [`owens_t()`]: Owen's T function by the method of Patefield & Tandy (2000), see
 //!   [`owens_t`](mod@owens_t).
 //!
 //! Normal-distribution helpers in the form the Gaussian kernel uses them: [`norm_pdf`] and the
