@@ -562,8 +562,8 @@ fn low_piece<K: Kernel, const TM: u8>(
     }
 }
 
-/// Inside pieces of a triangle, collected for [`poly_lanes`] (at most `CAP`: 3 for a kernel
-/// of one piece, [`MAX_PIECES`] otherwise), with their zones.
+/// Inside pieces of a triangle (kernels of several pieces), collected for [`poly_lanes`],
+/// with their zones.
 struct Pieces<const CAP: usize> {
     n: usize,
     zone: [usize; CAP],
@@ -588,10 +588,40 @@ impl<const CAP: usize> Pieces<CAP> {
     }
 }
 
+/// Where the inside pieces of a triangle wait for [`poly_lanes`].
+trait Sink {
+    fn push(&mut self, edge: usize, zone: usize, d: Real, a: End, b: End);
+}
+
+impl<const CAP: usize> Sink for Pieces<CAP> {
+    #[inline(always)]
+    fn push(&mut self, edge: usize, zone: usize, d: Real, a: End, b: End) {
+        // Each edge crosses each circle at most twice: CAP always suffices.
+        debug_assert!(self.n < CAP);
+        if self.n < CAP {
+            let n = self.n;
+            self.zone[n] = zone;
+            self.edge[n] = edge;
+            self.d[n] = d;
+            self.a[n] = a;
+            self.b[n] = b;
+            self.n += 1;
+        }
+    }
+}
+
+/// A kernel of one piece has at most one inside piece per edge: edge `i` in lane `i`.
+impl Sink for Lanes {
+    #[inline(always)]
+    fn push(&mut self, edge: usize, _zone: usize, d: Real, a: End, b: End) {
+        self.set(edge, edge, d, a, b);
+    }
+}
+
 /// One piece of edge `i`: its negative powers now, its polynomial part (inside zones) later.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn add_piece<K: Kernel, const TM: u8, const CAP: usize>(
+fn add_piece<K: Kernel, const TM: u8, S: Sink>(
     i: usize,
     zone: usize,
     d: Real,
@@ -599,32 +629,24 @@ fn add_piece<K: Kernel, const TM: u8, const CAP: usize>(
     b: End,
     acc: &mut EdgeSum,
     angles: &mut Angles,
-    pieces: &mut Pieces<CAP>,
+    pieces: &mut S,
 ) {
     low_piece::<K, TM>(acc, angles, zone, d, a, b);
-    // Each edge crosses each circle at most twice: CAP always suffices.
-    debug_assert!(pieces.n < CAP);
-    if zone < K::BREAKPOINTS.len() && pieces.n < CAP {
-        let n = pieces.n;
-        pieces.zone[n] = zone;
-        pieces.edge[n] = i;
-        pieces.d[n] = d;
-        pieces.a[n] = a;
-        pieces.b[n] = b;
-        pieces.n += 1;
+    if zone < K::BREAKPOINTS.len() {
+        pieces.push(i, zone, d, a, b);
     }
 }
 
 /// The edge `i` from `p` to `p + w` (normalised coordinates): its negative powers go to
 /// `acc` and `angles`, its inside pieces to `pieces`; returns the unit direction.
 #[inline(always)]
-fn edge<K: Kernel, const TM: u8, const CAP: usize>(
+fn edge<K: Kernel, const TM: u8, S: Sink>(
     i: usize,
     p: V2<Real>,
     w: V2<Real>,
     acc: &mut EdgeSum,
     angles: &mut Angles,
-    pieces: &mut Pieces<CAP>,
+    pieces: &mut S,
 ) -> Option<V2<Real>> {
     let len2 = w[0] * w[0] + w[1] * w[1];
     if len2 == 0.0 {
@@ -652,7 +674,7 @@ fn edge<K: Kernel, const TM: u8, const CAP: usize>(
     };
     let nb = K::BREAKPOINTS.len();
     let mut add = |zone: usize, a: End, b: End| {
-        add_piece::<K, TM, CAP>(i, zone, d, a, b, acc, angles, pieces);
+        add_piece::<K, TM, S>(i, zone, d, a, b, acc, angles, pieces);
     };
     let ad = d.abs();
     if ad >= 1.0 {
@@ -720,46 +742,51 @@ fn edge<K: Kernel, const TM: u8, const CAP: usize>(
 /// The primitives of a normalised triangle (vertices `u`, edge vectors `w`), in `f64`.
 #[inline]
 fn triangle<K: Kernel, const TM: u8>(u: &[V2<Real>; 3], w: &[V2<Real>; 3]) -> Primitives<Real> {
-    if K::BREAKPOINTS.len() == 1 {
-        triangle_with::<K, TM, 3>(u, w)
-    } else {
-        triangle_with::<K, TM, MAX_PIECES>(u, w)
-    }
-}
-
-#[inline(always)]
-fn triangle_with<K: Kernel, const TM: u8, const CAP: usize>(
-    u: &[V2<Real>; 3],
-    w: &[V2<Real>; 3],
-) -> Primitives<Real> {
-    let terms = terms_of(TM);
     let mut angles = Angles::new();
     let mut acc = [EdgeSum::default(); 3];
-    let mut pieces = Pieces::<CAP>::new();
     let mut dirs = [None; 3];
-    for i in 0..3 {
-        dirs[i] = edge::<K, TM, CAP>(i, u[i], w[i], &mut acc[i], &mut angles, &mut pieces);
-    }
-    // The polynomial parts, zone by zone, LANES pieces at a time.
-    let nb = K::BREAKPOINTS.len();
-    for zone in 0..nb.min(ZONES) {
+    if K::BREAKPOINTS.len() == 1 {
         let mut lanes = EMPTY_LANES;
-        let mut n = 0;
-        for k in 0..pieces.n {
-            if pieces.zone[k] == zone {
-                lanes.set(n, pieces.edge[k], pieces.d[k], pieces.a[k], pieces.b[k]);
-                n += 1;
-                if n == LANES {
-                    poly_lanes::<K, TM>(&mut acc, zone, &lanes);
-                    lanes = EMPTY_LANES;
-                    n = 0;
+        for i in 0..3 {
+            dirs[i] = edge::<K, TM, _>(i, u[i], w[i], &mut acc[i], &mut angles, &mut lanes);
+        }
+        poly_lanes::<K, TM>(&mut acc, 0, &lanes);
+    } else {
+        let mut pieces = Pieces::<MAX_PIECES>::new();
+        for i in 0..3 {
+            dirs[i] = edge::<K, TM, _>(i, u[i], w[i], &mut acc[i], &mut angles, &mut pieces);
+        }
+        // The polynomial parts, zone by zone, LANES pieces at a time.
+        for zone in 0..K::BREAKPOINTS.len().min(ZONES) {
+            let mut lanes = EMPTY_LANES;
+            let mut n = 0;
+            for k in 0..pieces.n {
+                if pieces.zone[k] == zone {
+                    lanes.set(n, pieces.edge[k], pieces.d[k], pieces.a[k], pieces.b[k]);
+                    n += 1;
+                    if n == LANES {
+                        poly_lanes::<K, TM>(&mut acc, zone, &lanes);
+                        lanes = EMPTY_LANES;
+                        n = 0;
+                    }
                 }
             }
-        }
-        if n > 0 {
-            poly_lanes::<K, TM>(&mut acc, zone, &lanes);
+            if n > 0 {
+                poly_lanes::<K, TM>(&mut acc, zone, &lanes);
+            }
         }
     }
+    finish::<K, TM>(&acc, &dirs, &angles)
+}
+
+/// Rotates the edge sums to the plane's frame, adds them and the deferred angles.
+#[inline(always)]
+fn finish<K: Kernel, const TM: u8>(
+    acc: &[EdgeSum; 3],
+    dirs: &[Option<V2<Real>>; 3],
+    angles: &Angles,
+) -> Primitives<Real> {
+    let terms = terms_of(TM);
     let mut out = Primitives {
         m0: 0.0,
         m1: [0.0; 2],

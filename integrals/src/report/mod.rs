@@ -594,55 +594,90 @@ pub fn markdown(rows: &[Row], kernels: &[String], quick: bool) -> String {
         );
     }
     let w4 = BuiltIn::Wendland4.info().name;
-    if let (Some(full), Some(value), Some(outside), Some(r7), Some(p16)) = (
-        find(rows, w4, "random", "full (Exact)"),
-        find(rows, w4, "random", "value (Exact)"),
-        find(rows, w4, "outside", "full (Exact)"),
+    let by = |entry: &str, group: &str| {
+        [
+            find(rows, w4, group, &format!("{entry} (Exact)")),
+            find(rows, w4, group, &format!("{entry} (Fast)")),
+        ]
+    };
+    let (full, value, outside) = (
+        by("full", "random"),
+        by("value", "random"),
+        by("full", "outside"),
+    );
+    if let (Some(r7), Some(p16)) = (
         find(rows, w4, "random", "symmetric degree 5 (7 pt)"),
         find(rows, w4, "random", "order 16"),
     ) {
         let _ = writeln!(s, "## Targets (issue 5): `wendland4`, `random` fixtures\n");
-        let _ = writeln!(s, "| target | measured | met |\n| --- | --- | --- |");
-        let yes = |b: bool| if b { "yes" } else { "no" };
-        let mut line = |t: &str, m: String, ok: bool| {
-            let _ = writeln!(s, "| {t} | {m} | {} |", yes(ok));
+        let _ = writeln!(
+            s,
+            "Each cell: median ns per pair (median / worst error of that row). `met` names the \
+             arithmetic that meets the target, if any.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| target | closed form, Exact | closed form, Fast | met |\n| --- | --- | --- | --- |"
+        );
+        let cell = |r: Option<&Row>, f: &dyn Fn(&Row) -> String| r.map_or("–".to_string(), f);
+        let errs = |r: &Row| format!("{} / {}", fmt_err(r.median), fmt_err(r.worst));
+        let met = |ok: [bool; 2]| match ok {
+            [true, _] => "yes (Exact)",
+            [false, true] => "yes (Fast)",
+            _ => "no",
         };
-        line(
-            "full set ≤ 150 ns",
-            format!("{} ns", fmt_ns(full.timing.median)),
-            full.timing.median <= 150.0,
-        );
-        line(
-            "value ≤ 50 ns",
-            format!("{} ns", fmt_ns(value.timing.median)),
-            value.timing.median <= 50.0,
-        );
+        let mut line = |t: &str,
+                        rs: [Option<&Row>; 2],
+                        show: &dyn Fn(&Row) -> String,
+                        ok: &dyn Fn(&Row) -> bool| {
+            let oks = rs.map(|r| r.is_some_and(ok));
+            let _ = writeln!(
+                s,
+                "| {t} | {} | {} | {} |",
+                cell(rs[0], show),
+                cell(rs[1], show),
+                met(oks)
+            );
+        };
+        let plain = |r: &Row| format!("{} ns ({})", fmt_ns(r.timing.median), errs(r));
+        line("full set ≤ 150 ns", full, &plain, &|r| {
+            r.timing.median <= 150.0
+        });
+        line("value ≤ 50 ns", value, &plain, &|r| {
+            r.timing.median <= 50.0
+        });
         line(
             "outside the support ≤ 5 ns (generated `outside` cases, full set)",
-            format!("{} ns", fmt_ns(outside.timing.median)),
-            outside.timing.median <= 5.0,
+            outside,
+            &plain,
+            &|r| r.timing.median <= 5.0,
         );
-        let a = full.timing.median / r7.timing.median;
-        line(
-            "full set ≤ 1.5 × 7-point rule",
+        let rule = |r: &Row| {
             format!(
-                "{a:.1}× ({} vs {} ns; rule median error {})",
-                fmt_ns(full.timing.median),
+                "{:.1}× ({} vs {} ns; rule median error {})",
+                r.timing.median / r7.timing.median,
+                fmt_ns(r.timing.median),
                 fmt_ns(r7.timing.median),
                 fmt_err(r7.median)
-            ),
-            a <= 1.5,
-        );
-        let b = p16.timing.median / full.timing.median;
+            )
+        };
+        line("full set ≤ 1.5 × 7-point rule", full, &rule, &|r| {
+            r.timing.median <= 1.5 * r7.timing.median
+        });
+        let polar = |r: &Row| {
+            format!(
+                "{:.1}× ({} vs {} ns; polar median error {})",
+                p16.timing.median / r.timing.median,
+                fmt_ns(p16.timing.median),
+                fmt_ns(r.timing.median),
+                fmt_err(p16.median)
+            )
+        };
         line(
             "full set ≥ 50 × faster than polar Gauss 16",
-            format!(
-                "{b:.1}× ({} vs {} ns; polar median error {})",
-                fmt_ns(p16.timing.median),
-                fmt_ns(full.timing.median),
-                fmt_err(p16.median)
-            ),
-            b >= 50.0,
+            full,
+            &polar,
+            &|r| p16.timing.median >= 50.0 * r.timing.median,
         );
         s.push('\n');
     }
