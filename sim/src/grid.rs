@@ -204,6 +204,7 @@ mod tests {
 
     #[test]
     fn grid_finds_every_neighbour() {
+        // Cells of half the search radius 0.1, as in the solver; points also outside the domain.
         let cells = Cells::new(P2::new(0.0, 0.0), P2::new(1.0, 1.0), 0.05);
         let mut pts: Vec<P2> = (0..500)
             .map(|i| {
@@ -216,20 +217,28 @@ mod tests {
             .collect();
         let mut g = ParticleGrid::new(cells);
         let mut order = Vec::new();
-        g.sort(&pts, &mut order);
-        pts = order.iter().map(|&i| pts[i as usize]).collect();
-        for (i, p) in pts.iter().enumerate() {
-            let mut found: Vec<usize> = g
-                .rows(*p)
-                .into_iter()
-                .flatten()
-                .filter(|&j| j != i && (pts[j] - p).norm() < 0.1)
-                .collect();
-            found.sort();
-            let expect: Vec<usize> = (0..pts.len())
-                .filter(|&j| j != i && (pts[j] - p).norm() < 0.1)
-                .collect();
-            assert_eq!(found, expect);
+        // Sort, check, move some points (as a step does), sort the nearly sorted set again.
+        for round in 0..3 {
+            g.sort(&pts, &mut order);
+            pts = order.iter().map(|&i| pts[i as usize]).collect();
+            for (i, p) in pts.iter().enumerate() {
+                let mut found: Vec<usize> = g
+                    .rows(*p)
+                    .into_iter()
+                    .flatten()
+                    .filter(|&j| j != i && (pts[j] - p).norm() < 0.1)
+                    .collect();
+                found.sort();
+                let expect: Vec<usize> = (0..pts.len())
+                    .filter(|&j| j != i && (pts[j] - p).norm() < 0.1)
+                    .collect();
+                assert_eq!(found, expect, "round {round}");
+            }
+            for (k, p) in pts.iter_mut().enumerate() {
+                if k % 7 == round {
+                    *p += crate::geometry::V2::new(0.03, -0.02);
+                }
+            }
         }
     }
 }
