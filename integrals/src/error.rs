@@ -21,6 +21,13 @@ pub enum IntegralError {
     /// or exceed 1e150 (e.g. `h = 1e-300` with `|v - x| = 1e-140`), or a gradient (units
     /// `1/h`) does.
     Overflow,
+    /// A triangle index beyond the mesh (`integrals::mesh`).
+    TriangleIndex {
+        /// The offending index.
+        index: u32,
+        /// The number of triangles in the mesh.
+        triangles: usize,
+    },
 }
 
 impl fmt::Display for IntegralError {
@@ -35,6 +42,10 @@ impl fmt::Display for IntegralError {
             IntegralError::Overflow => write!(
                 f,
                 "a result is beyond the f64 range: (v - x)/h or a gradient (units 1/h) overflows"
+            ),
+            IntegralError::TriangleIndex { index, triangles } => write!(
+                f,
+                "triangle index {index} is beyond the mesh ({triangles} triangles)"
             ),
         }
     }

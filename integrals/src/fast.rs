@@ -150,6 +150,24 @@ const fn tables(poly: &[[&[Real]; 4]]) -> [ZoneTable; ZONES] {
     t
 }
 
+const fn psi_tables(poly: &[[&[Real]; 4]]) -> [ZoneTable; ZONES] {
+    let mut t = tables(poly);
+    if poly.is_empty() || poly.len() > ZONES {
+        return t;
+    }
+    let out = &poly[poly.len() - 1];
+    let mut z = 0;
+    while z < poly.len() {
+        let mut p = 0;
+        while p < 4 {
+            t[z].low[p][0] -= at(out[p], 0);
+            p += 1;
+        }
+        z += 1;
+    }
+    t
+}
+
 const fn supported(poly: &[[&[Real]; 4]]) -> bool {
     let mut z = 0;
     while z < poly.len() {
@@ -171,6 +189,10 @@ trait FastPlan: Kernel {
     const SUPPORTED: bool = supported(Self::PHI_POLY);
     /// One [`ZoneTable`] per zone.
     const TABLES: [ZoneTable; ZONES] = tables(Self::PHI_POLY);
+    /// The tables of `Ψ = Φ − Φ_outside` (the constant of the outside zone taken off every
+    /// zone inside): what a closed region's edges integrate once its winding number has
+    /// accounted for the constant ([`region`]).
+    const PSI_TABLES: [ZoneTable; ZONES] = psi_tables(Self::PHI_POLY);
     /// `ε · maxₚ,zone Σₖ |cₖ|` (see [`fast_error_scale`]).
     const ERROR_SCALE: Real = error_scale(Self::PHI_POLY);
 }
@@ -224,6 +246,16 @@ pub fn fast_error_scale<K: Kernel>() -> Real {
 }
 
 impl<K: Kernel> FastPlan for K {}
+
+/// The zone tables of `Φ` or, with `PSI`, of `Ψ = Φ − Φ_outside`.
+#[inline(always)]
+fn tables_of<K: Kernel, const PSI: bool>() -> &'static [ZoneTable; ZONES] {
+    if PSI {
+        &<K as FastPlan>::PSI_TABLES
+    } else {
+        &<K as FastPlan>::TABLES
+    }
+}
 
 /// `1/(n + 1)`.
 const INV: [Real; WIDTH + 2] = {
@@ -378,7 +410,7 @@ const MAX_PIECES: usize = 3 * (2 * (ZONES - 1) - 1);
 /// The polynomial part (powers `m ≥ −1`) of the integrals over [`LANES`] pieces of the same
 /// zone, in their edge frames, added to `acc[piece.edge]`.
 #[inline(always)]
-fn poly_lanes<K: Kernel, const TM: u8>(acc: &mut [EdgeSum; 3], zone: usize, p: &Lanes) {
+fn poly_lanes<K: Kernel, const TM: u8>(acc: &mut [EdgeSum], zone: usize, p: &Lanes) {
     let terms = terms_of(TM);
     let tb = &<K as FastPlan>::TABLES[zone];
     let used = [true, terms.m1, terms.g0, terms.g1];
@@ -488,7 +520,7 @@ fn poly_lanes<K: Kernel, const TM: u8>(acc: &mut [EdgeSum; 3], zone: usize, p: &
 /// Adds the negative powers of the piece `[a, b]` of `zone` (the constant, linear and
 /// quadratic `Φ` terms: the outside zone, and zones away from the particle) to `acc`.
 #[inline(always)]
-fn low_piece<K: Kernel, const TM: u8>(
+fn low_piece<K: Kernel, const TM: u8, const PSI: bool>(
     acc: &mut EdgeSum,
     angles: &mut Angles,
     zone: usize,
@@ -497,7 +529,7 @@ fn low_piece<K: Kernel, const TM: u8>(
     b: End,
 ) {
     let terms = terms_of(TM);
-    let tb = &<K as FastPlan>::TABLES[zone];
+    let tb = &tables_of::<K, PSI>()[zone];
     let used = [true, terms.m1, terms.g0, terms.g1];
     let mut low = [[0.0; 3]; 4];
     for p in 0..4 {
@@ -621,7 +653,7 @@ impl Sink for Lanes {
 /// One piece of edge `i`: its negative powers now, its polynomial part (inside zones) later.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn add_piece<K: Kernel, const TM: u8, S: Sink>(
+fn add_piece<K: Kernel, const TM: u8, const PSI: bool, S: Sink>(
     i: usize,
     zone: usize,
     d: Real,
@@ -631,7 +663,11 @@ fn add_piece<K: Kernel, const TM: u8, S: Sink>(
     angles: &mut Angles,
     pieces: &mut S,
 ) {
-    low_piece::<K, TM>(acc, angles, zone, d, a, b);
+    if PSI && zone == K::BREAKPOINTS.len() {
+        // Ψ vanishes outside the support.
+        return;
+    }
+    low_piece::<K, TM, PSI>(acc, angles, zone, d, a, b);
     if zone < K::BREAKPOINTS.len() {
         pieces.push(i, zone, d, a, b);
     }
@@ -640,7 +676,7 @@ fn add_piece<K: Kernel, const TM: u8, S: Sink>(
 /// The edge `i` from `p` to `p + w` (normalised coordinates): its negative powers go to
 /// `acc` and `angles`, its inside pieces to `pieces`; returns the unit direction.
 #[inline(always)]
-fn edge<K: Kernel, const TM: u8, S: Sink>(
+fn edge<K: Kernel, const TM: u8, const PSI: bool, S: Sink>(
     i: usize,
     p: V2<Real>,
     w: V2<Real>,
@@ -657,8 +693,9 @@ fn edge<K: Kernel, const TM: u8, S: Sink>(
     let e = [w[0] * il, w[1] * il];
     let d = (p[0] * w[1] - p[1] * w[0]) * il;
     // The integrand carries a factor d: an edge on (or within 1e-100 of) the particle's line
-    // contributes nothing (O(d) at most).
-    if d.is_nan() || d.abs() <= 1e-100 {
+    // contributes nothing (O(d) at most). Not so for Ψ across the particle (about ±π Φ(1)):
+    // `region` hands edges within 1e-140 of the particle's line back to its caller.
+    if d.is_nan() || d.abs() <= if PSI { 1e-140 } else { 1e-100 } {
         return None;
     }
     let s0 = p[0] * e[0] + p[1] * e[1];
@@ -674,7 +711,7 @@ fn edge<K: Kernel, const TM: u8, S: Sink>(
     };
     let nb = K::BREAKPOINTS.len();
     let mut add = |zone: usize, a: End, b: End| {
-        add_piece::<K, TM, S>(i, zone, d, a, b, acc, angles, pieces);
+        add_piece::<K, TM, PSI, S>(i, zone, d, a, b, acc, angles, pieces);
     };
     let ad = d.abs();
     if ad >= 1.0 {
@@ -742,19 +779,29 @@ fn edge<K: Kernel, const TM: u8, S: Sink>(
 /// The primitives of a normalised triangle (vertices `u`, edge vectors `w`), in `f64`.
 #[inline]
 fn triangle<K: Kernel, const TM: u8>(u: &[V2<Real>; 3], w: &[V2<Real>; 3]) -> Primitives<Real> {
+    edges3::<K, TM, false>(u, w)
+}
+
+/// The sum of three edge integrals, from `u[i]` to `u[i] + w[i]` (a zero `w` is no edge):
+/// of `Φ` (a triangle), or with `PSI` of `Ψ = Φ − Φ_outside` (edges of a region).
+#[inline(always)]
+fn edges3<K: Kernel, const TM: u8, const PSI: bool>(
+    u: &[V2<Real>; 3],
+    w: &[V2<Real>; 3],
+) -> Primitives<Real> {
     let mut angles = Angles::new();
     let mut acc = [EdgeSum::default(); 3];
     let mut dirs = [None; 3];
     if K::BREAKPOINTS.len() == 1 {
         let mut lanes = EMPTY_LANES;
         for i in 0..3 {
-            dirs[i] = edge::<K, TM, _>(i, u[i], w[i], &mut acc[i], &mut angles, &mut lanes);
+            dirs[i] = edge::<K, TM, PSI, _>(i, u[i], w[i], &mut acc[i], &mut angles, &mut lanes);
         }
         poly_lanes::<K, TM>(&mut acc, 0, &lanes);
     } else {
         let mut pieces = Pieces::<MAX_PIECES>::new();
         for i in 0..3 {
-            dirs[i] = edge::<K, TM, _>(i, u[i], w[i], &mut acc[i], &mut angles, &mut pieces);
+            dirs[i] = edge::<K, TM, PSI, _>(i, u[i], w[i], &mut acc[i], &mut angles, &mut pieces);
         }
         // The polynomial parts, zone by zone, LANES pieces at a time.
         for zone in 0..K::BREAKPOINTS.len().min(ZONES) {
@@ -776,14 +823,66 @@ fn triangle<K: Kernel, const TM: u8>(u: &[V2<Real>; 3], w: &[V2<Real>; 3]) -> Pr
             }
         }
     }
-    finish::<K, TM>(&acc, &dirs, &angles)
+    finish::<K, TM, PSI>(&acc, &dirs, &angles)
+}
+
+/// `M0` and `G0` (normalised: `h·G0`) of a region given by its boundary edges (each from `p`
+/// to `p + w`, the region on its left, in normalised coordinates) and the particle's winding
+/// number in it, or `None` when the particle is (within 1e-140 of) an edge's line across the
+/// support, where the caller sums triangles instead.
+///
+/// With `Ψ = Φ − Φ_outside` the constant part of every edge integrand sums, over a closed
+/// boundary, to the winding number times the whole support disc (`M0 = 1`, `G0 = 0`), so only
+/// the edges that reach the support are integrated, and of them only their pieces inside it.
+pub(crate) fn region<K: Kernel>(edges: &[[V2<Real>; 2]], winding: i32) -> Option<(Real, V2<Real>)> {
+    if !<K as FastPlan>::SUPPORTED {
+        return None;
+    }
+    let mut m0 = winding as Real;
+    let mut g0 = [0.0; 2];
+    let mut chunk = ([[0.0; 2]; 3], [[0.0; 2]; 3]);
+    let mut n = 0;
+    let mut flush = |chunk: &mut ([V2<Real>; 3], [V2<Real>; 3]), n: &mut usize| {
+        let p = edges3::<K, VALUE_GRADIENT, true>(&chunk.0, &chunk.1);
+        m0 += p.m0;
+        g0[0] += p.g0[0];
+        g0[1] += p.g0[1];
+        *chunk = ([[0.0; 2]; 3], [[0.0; 2]; 3]);
+        *n = 0;
+    };
+    for &[p, w] in edges {
+        let l2 = w[0] * w[0] + w[1] * w[1];
+        if l2 == 0.0 {
+            continue;
+        }
+        // Ψ vanishes outside the support: skip edges that do not reach it.
+        let t = (-(p[0] * w[0] + p[1] * w[1]) / l2).clamp(0.0, 1.0);
+        let (qx, qy) = (p[0] + t * w[0], p[1] + t * w[1]);
+        if qx * qx + qy * qy >= 1.0 {
+            continue;
+        }
+        let c = p[0] * w[1] - p[1] * w[0];
+        if c * c <= 1e-280 * l2 {
+            return None;
+        }
+        chunk.0[n] = p;
+        chunk.1[n] = w;
+        n += 1;
+        if n == 3 {
+            flush(&mut chunk, &mut n);
+        }
+    }
+    if n > 0 {
+        flush(&mut chunk, &mut n);
+    }
+    Some((m0, g0))
 }
 
 /// Rotates the edge sums to the plane's frame, adds them and the deferred angles.
 #[inline(always)]
-fn finish<K: Kernel, const TM: u8>(
-    acc: &[EdgeSum; 3],
-    dirs: &[Option<V2<Real>>; 3],
+fn finish<K: Kernel, const TM: u8, const PSI: bool>(
+    acc: &[EdgeSum],
+    dirs: &[Option<V2<Real>>],
     angles: &Angles,
 ) -> Primitives<Real> {
     let terms = terms_of(TM);
@@ -793,11 +892,10 @@ fn finish<K: Kernel, const TM: u8>(
         g0: [0.0; 2],
         g1: [0.0; 3],
     };
-    for i in 0..3 {
-        let Some(e) = dirs[i] else {
+    for (acc, dir) in acc.iter().zip(dirs) {
+        let Some(e) = *dir else {
             continue;
         };
-        let acc = &acc[i];
         let nu = [e[1], -e[0]];
         out.m0 += acc.m0;
         if terms.m1 {
@@ -821,7 +919,7 @@ fn finish<K: Kernel, const TM: u8>(
     for z in 0..ZONES {
         if angles.used & (1 << z) != 0 {
             let theta = angles.total(z);
-            let low = &<K as FastPlan>::TABLES[z].low;
+            let low = &tables_of::<K, PSI>()[z].low;
             out.m0 += low[0][0] * theta;
             if terms.g1 {
                 let iso = 0.5 * low[3][0] * theta;

@@ -28,6 +28,7 @@ pub mod jsonl;
 mod kernel;
 pub mod kernels;
 pub mod math;
+pub mod mesh;
 pub mod quadrature;
 pub mod report;
 pub mod scalar;

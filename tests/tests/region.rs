@@ -1,0 +1,178 @@
+//! `integrals::mesh::region_value_and_gradient_with`: the summed `M0` and `G0` of a set of
+//! mesh triangles, evaluated as one region (shared edges cancel, the constant part is the
+//! winding number), against the sum of the triangles' own double-double results.
+//!
+//! Tolerance: `8 · fast_error_scale::<K>()` absolute (`M0`, `h·G0`) for `Fast`, `1e-15` for
+//! `Exact` (which sums the triangles itself).
+
+use integrals::kernels::BuiltIn;
+use integrals::mesh::{region_value_and_gradient_with, Mesh, MeshError};
+use integrals::{with_builtin, IntegralError, Precision, ValueGradient};
+use nalgebra::Point2;
+use tests::strategies::{fan, jittered_square, SplitMix64};
+
+/// A mesh from a triangle soup, vertices shared by exact coordinates.
+fn mesh_of(tris: &[[[f64; 2]; 3]]) -> Mesh {
+    let mut verts: Vec<[f64; 2]> = Vec::new();
+    let mut index = |p: [f64; 2]| -> u32 {
+        match verts.iter().position(|q| *q == p) {
+            Some(i) => i as u32,
+            None => {
+                verts.push(p);
+                (verts.len() - 1) as u32
+            }
+        }
+    };
+    let tri: Vec<[u32; 3]> = tris.iter().map(|t| t.map(&mut index)).collect();
+    let v = verts.iter().map(|p| Point2::new(p[0], p[1])).collect();
+    Mesh::new(v, tri).expect("valid mesh")
+}
+
+/// The sum of the triangles' own double-double results.
+fn each(k: BuiltIn, mesh: &Mesh, which: &[u32], x: Point2<f64>, h: f64) -> ValueGradient {
+    with_builtin!(k, K => {
+        let mut s = ValueGradient { value: 0.0, gradient: nalgebra::Vector2::zeros() };
+        for &t in which {
+            let r = integrals::value_and_gradient::<K>(&mesh.triangle(t as usize), x, h).unwrap();
+            s.value += r.value;
+            s.gradient += r.gradient;
+        }
+        s
+    })
+}
+
+fn check(k: BuiltIn, mesh: &Mesh, which: &[u32], x: Point2<f64>, h: f64) {
+    let reference = each(k, mesh, which, x, h);
+    with_builtin!(k, K => {
+        for (precision, tol) in [
+            (Precision::Fast, 8.0 * integrals::fast_error_scale::<K>()),
+            (Precision::Exact, 1e-15),
+        ] {
+            let r = region_value_and_gradient_with::<K>(mesh, which, x, h, precision).unwrap();
+            let e = (r.value - reference.value)
+                .abs()
+                .max((r.gradient - reference.gradient).norm() * h);
+            assert!(e <= tol, "{k:?} {precision:?}: error {e:.2e} > {tol:.1e} at x={x:?} h={h}");
+        }
+    });
+}
+
+/// Random jittered meshes of random orientations; particles inside, outside and near the
+/// boundary; all triangles, and only those whose bounding box meets the support square (as a
+/// simulation passes them).
+#[test]
+fn region_equals_the_sum_of_its_triangles() {
+    let mut r = SplitMix64(0x0E61_0001);
+    for _ in 0..12 {
+        let mesh = mesh_of(&jittered_square([0.3, -0.2], 1.0, 7, &mut r));
+        let all: Vec<u32> = (0..mesh.triangles().len() as u32).collect();
+        for k in BuiltIn::ALL {
+            for _ in 0..6 {
+                let x = Point2::new(0.3 + 3.0 * (r.unit() - 0.5), -0.2 + 3.0 * (r.unit() - 0.5));
+                let h = 0.05 + 0.8 * r.unit();
+                check(k, &mesh, &all, x, h);
+                let near: Vec<u32> = all
+                    .iter()
+                    .copied()
+                    .filter(|&t| {
+                        let v = mesh.triangle(t as usize).vertices;
+                        let lo = |c: usize| v.iter().map(|p| p[c]).fold(f64::MAX, f64::min);
+                        let hi = |c: usize| v.iter().map(|p| p[c]).fold(f64::MIN, f64::max);
+                        lo(0) < x.x + h && hi(0) > x.x - h && lo(1) < x.y + h && hi(1) > x.y - h
+                    })
+                    .collect();
+                check(k, &mesh, &near, x, h);
+            }
+        }
+    }
+}
+
+/// Inside a fan that covers the support, the region is the whole disc: `M0 = 1`, `G0 = 0`,
+/// with no edge evaluated (every edge is shared or beyond the support).
+#[test]
+fn a_covering_fan_is_the_whole_disc() {
+    // `fan` computes the last rim point again; close the fan on the first one exactly.
+    let mut tris = fan([0.0, 0.0], 3.0, 12, 0.3);
+    tris[11][2] = tris[0][1];
+    let mesh = mesh_of(&tris);
+    let all: Vec<u32> = (0..12).collect();
+    let x = Point2::new(0.2, -0.1);
+    type K = integrals::kernels::Wendland4;
+    let r = region_value_and_gradient_with::<K>(&mesh, &all, x, 1.0, Precision::Fast).unwrap();
+    assert_eq!(r.value, 1.0);
+    assert_eq!(r.gradient, nalgebra::Vector2::zeros());
+}
+
+/// A triangle named twice counts twice; either orientation counts positively; a particle on
+/// a shared edge or at a vertex (the fallback path) still gets the sum.
+#[test]
+fn multiplicity_orientation_and_boundary_particles() {
+    let v = vec![
+        Point2::new(0.0, 0.0),
+        Point2::new(1.0, 0.0),
+        Point2::new(1.0, 1.0),
+        Point2::new(0.0, 1.0),
+    ];
+    let ccw = Mesh::new(v.clone(), vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+    let mixed = Mesh::new(v, vec![[0, 2, 1], [0, 2, 3]]).unwrap();
+    for k in BuiltIn::ALL {
+        for x in [
+            Point2::new(0.7, 0.2),
+            Point2::new(0.5, 0.5), // on the shared diagonal
+            Point2::new(1.0, 1.0), // at a vertex
+            Point2::new(0.5, 0.0), // on the boundary
+            Point2::new(0.5, 1.3),
+        ] {
+            for h in [0.2, 0.9] {
+                check(k, &ccw, &[0, 1], x, h);
+                check(k, &mixed, &[0, 1], x, h);
+                check(k, &ccw, &[0, 0, 1], x, h);
+                let once = each(k, &ccw, &[0], x, h);
+                let twice = each(k, &ccw, &[0, 0], x, h);
+                assert!((twice.value - 2.0 * once.value).abs() <= 1e-15);
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_input_is_an_error() {
+    let v = vec![
+        Point2::new(0.0, 0.0),
+        Point2::new(1.0, 0.0),
+        Point2::new(0.0, 1.0),
+    ];
+    assert_eq!(
+        Mesh::new(v.clone(), vec![[0, 1, 3]]),
+        Err(MeshError::VertexOutOfRange {
+            triangle: 0,
+            vertex: 3,
+            vertices: 3
+        })
+    );
+    assert_eq!(
+        Mesh::new(v.clone(), vec![[0, 1, 1]]),
+        Err(MeshError::RepeatedVertex { triangle: 0 })
+    );
+    let mut bad = v.clone();
+    bad[1].x = f64::NAN;
+    assert_eq!(
+        Mesh::new(bad, vec![[0, 1, 2]]),
+        Err(MeshError::NonFiniteVertex { vertex: 1 })
+    );
+    let mesh = Mesh::new(v, vec![[0, 1, 2]]).unwrap();
+    type K = integrals::kernels::Wendland4;
+    let x = Point2::new(0.2, 0.2);
+    for p in [Precision::Fast, Precision::Exact] {
+        assert_eq!(
+            region_value_and_gradient_with::<K>(&mesh, &[1], x, 1.0, p),
+            Err(IntegralError::TriangleIndex {
+                index: 1,
+                triangles: 1
+            })
+        );
+        assert!(region_value_and_gradient_with::<K>(&mesh, &[0], x, -1.0, p).is_err());
+        let nan = Point2::new(f64::NAN, 0.0);
+        assert!(region_value_and_gradient_with::<K>(&mesh, &[0], nan, 1.0, p).is_err());
+    }
+}
