@@ -3,8 +3,9 @@
 //! arithmetic) for the Gaussian, in each geometric situation of the report's suite (outside the
 //! support, fully inside, straddling the circle, containing the support, particle on an edge;
 //! for the Gaussian the same geometries, `h` a length scale). Fixed seeds; each bench loops
-//! over a batch of 16 cases (throughput is per case). Short by default: `cargo bench -p
-//! integrals` runs in about two and a half minutes.
+//! over a batch of 16 cases (throughput is per case). Also a wall of 1 600 mesh triangles
+//! against particles above it: the region form of `integrals::mesh` against per-triangle
+//! sums. Short by default: `cargo bench -p integrals` runs in about two and a half minutes.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use integrals::kernels::{BuiltIn, Gaussian};
@@ -90,6 +91,80 @@ fn gaussian_entries(c: &mut Criterion) {
     }
 }
 
+/// A wall of 1 600 triangles (a `Δx` grid, `h = 2.5 Δx`) against 64 particles just above it,
+/// each with the triangles whose bounding box meets its support square (as a simulation
+/// passes them): `mesh::region_value_and_gradient_with` (shared edges cancel, one region)
+/// against the sum of per-triangle `value_and_gradient_with`, both `Fast`.
+fn wall(c: &mut Criterion) {
+    use integrals::math::{Point, Vector};
+    use integrals::mesh::{region_value_and_gradient_with, Mesh};
+    type K = integrals::kernels::Wendland4;
+    let (dx, nx, ny) = (0.04, 100usize, 8usize);
+    let h = 2.5 * dx;
+    let id = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
+    let v = (0..=ny)
+        .flat_map(|j| (0..=nx).map(move |i| Point::new(i as f64 * dx, -(j as f64) * dx)))
+        .collect();
+    let t = (0..ny)
+        .flat_map(|j| {
+            (0..nx).flat_map(move |i| {
+                [
+                    [id(i, j), id(i + 1, j), id(i + 1, j + 1)],
+                    [id(i, j), id(i + 1, j + 1), id(i, j + 1)],
+                ]
+            })
+        })
+        .collect();
+    let mesh = Mesh::new(v, t).expect("a valid wall");
+    let particles: Vec<(Point, Vec<u32>)> = (0..64)
+        .map(|k| {
+            let x = Point::new(1.0 + 0.0371 * k as f64, dx * (0.3 + 0.1 * (k % 7) as f64));
+            let near = (0..mesh.triangles().len() as u32)
+                .filter(|&q| {
+                    let p = mesh.triangle(q as usize).vertices;
+                    let lo = |c: usize| p.iter().map(|v| v[c]).fold(f64::MAX, f64::min);
+                    let hi = |c: usize| p.iter().map(|v| v[c]).fold(f64::MIN, f64::max);
+                    lo(0) < x.x + h && hi(0) > x.x - h && lo(1) < x.y + h && hi(1) > x.y - h
+                })
+                .collect();
+            (x, near)
+        })
+        .collect();
+    let mut g = c.benchmark_group("wendland4/wall");
+    g.throughput(Throughput::Elements(particles.len() as u64));
+    g.bench_function("region fast", |b| {
+        b.iter(|| {
+            particles
+                .iter()
+                .map(|(x, near)| {
+                    region_value_and_gradient_with::<K>(&mesh, near, *x, h, Precision::Fast)
+                        .map_or(0.0, |r| r.value + r.gradient.x)
+                })
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("per-triangle fast", |b| {
+        b.iter(|| {
+            particles
+                .iter()
+                .map(|(x, near)| {
+                    let mut s = (0.0, Vector::zeros());
+                    for &q in near {
+                        let tri = mesh.triangle(q as usize);
+                        if let Ok(r) =
+                            integrals::value_and_gradient_with::<K>(&tri, *x, h, Precision::Fast)
+                        {
+                            s = (s.0 + r.value, s.1 + r.gradient);
+                        }
+                    }
+                    s.0 + s.1.x
+                })
+                .sum::<f64>()
+        })
+    });
+    g.finish();
+}
+
 fn config() -> Criterion {
     Criterion::default()
         .sample_size(10)
@@ -100,6 +175,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = kernels;
     config = config();
-    targets = all_kernels, wendland4_entries, gaussian_entries
+    targets = all_kernels, wendland4_entries, gaussian_entries, wall
 }
 criterion_main!(kernels);
