@@ -81,7 +81,7 @@ pub struct ParticleGrid {
     pub cells: Cells,
     /// Cell start offsets (length `cells + 1`).
     pub start: Vec<u32>,
-    cell_of: Vec<u32>,
+    keys: Vec<u64>,
 }
 
 impl ParticleGrid {
@@ -90,7 +90,7 @@ impl ParticleGrid {
         ParticleGrid {
             cells,
             start: vec![0; cells.len() + 1],
-            cell_of: Vec::new(),
+            keys: Vec::new(),
         }
     }
 
@@ -99,21 +99,25 @@ impl ParticleGrid {
     /// [`ParticleGrid::rows`] is valid for the reordered positions.
     ///
     /// The particles come sorted from the previous step and few change cells in one step, so a
-    /// stable adaptive sort of the keys (linear time on sorted runs) beats a counting sort over
-    /// all cells; the cell starts are then filled in one pass.
+    /// sort of the keys (fast on nearly sorted input) beats a counting sort over all cells; the
+    /// cell starts are then filled in one pass.
     pub fn sort(&mut self, pos: &[P2], order: &mut Vec<u32>) {
-        self.cell_of.clear();
-        self.cell_of
-            .extend(pos.iter().map(|p| self.cells.index(*p) as u32));
-        order.clear();
-        order.extend(0..pos.len() as u32);
-        let key = &self.cell_of;
-        if !key.is_sorted() {
-            order.sort_by_key(|&i| key[i as usize]);
+        // Key and index in one word: `cell << 32 | i` sorts by cell, then by index (stable),
+        // with no indirection in the comparisons.
+        self.keys.clear();
+        self.keys.extend(
+            pos.iter()
+                .enumerate()
+                .map(|(i, p)| ((self.cells.index(*p) as u64) << 32) | i as u64),
+        );
+        if !self.keys.is_sorted() {
+            self.keys.sort();
         }
+        order.clear();
+        order.extend(self.keys.iter().map(|&k| k as u32));
         let mut c = 0usize;
-        for (k, &i) in order.iter().enumerate() {
-            let ci = key[i as usize] as usize;
+        for (k, &key) in self.keys.iter().enumerate() {
+            let ci = (key >> 32) as usize;
             while c <= ci {
                 self.start[c] = k as u32;
                 c += 1;
