@@ -48,7 +48,7 @@ fn split(a: f64) -> (f64, f64) {
 
 /// `a·b` exactly, as `(p, e)` with `p = fl(a·b)`.
 #[inline]
-fn two_prod(a: f64, b: f64) -> (f64, f64) {
+pub(crate) fn two_prod(a: f64, b: f64) -> (f64, f64) {
     let p = a * b;
     if cfg!(target_feature = "fma") {
         (p, a.mul_add(b, -p))

@@ -420,7 +420,7 @@ fn edge<K: Kernel, T: Scalar>(
     // in the scaled frame; pieces inside the support have both ends within the unit disc and
     // are integrated in the true frame.
     let sigma = if size > 1e18 {
-        2f64.powi(-(size.log2().ceil() as i32))
+        crate::math::scale_for(size)
     } else {
         1.0
     };
@@ -522,7 +522,7 @@ pub fn triangle<K: Kernel, T: Scalar>(
     let area2 = {
         // Only the sign matters; scale by a power of two so that the product cannot overflow.
         let size = w.iter().flatten().map(|c| c.hi().abs()).fold(0.0, f64::max);
-        let k = T::from_f64(2f64.powi(-(size.log2().ceil() as i32)));
+        let k = T::from_f64(crate::math::scale_for(size));
         cross([w[0][0] * k, w[0][1] * k], [-w[2][0] * k, -w[2][1] * k])
     };
     // The constant part Φ(1) analytically (DESIGN.md §3, near-tangent caps): when the particle
@@ -542,7 +542,7 @@ pub fn triangle<K: Kernel, T: Scalar>(
             r_min = 0.0;
             return 0.0;
         }
-        let kf = 2f64.powi(-(size.log2().ceil() as i32));
+        let kf = crate::math::scale_for(size);
         let (p, q) = (
             [u[i][0].hi() * kf, u[i][1].hi() * kf],
             [w[i][0].hi() * kf, w[i][1].hi() * kf],

@@ -691,7 +691,16 @@ fn edge<K: Kernel, const TM: u8, const PSI: bool, S: Sink>(
     let len = len2.sqrt();
     let il = 1.0 / len;
     let e = [w[0] * il, w[1] * il];
-    let d = (p[0] * w[1] - p[1] * w[0]) * il;
+    // d = (p × w)/|w|: far from the particle (|p| > 2) the cross product is a difference of
+    // large products, and rounding them would cost ε|p| absolute; take them exactly there.
+    let cross = if p[0].abs().max(p[1].abs()) > 2.0 {
+        let (x, ex) = crate::dd::two_prod(p[0], w[1]);
+        let (y, ey) = crate::dd::two_prod(p[1], w[0]);
+        (x - y) + (ex - ey)
+    } else {
+        p[0] * w[1] - p[1] * w[0]
+    };
+    let d = cross * il;
     // The integrand carries a factor d: an edge on (or within 1e-100 of) the particle's line
     // contributes nothing (O(d) at most). Not so for Ψ across the particle (about ±π Φ(1)):
     // `region` hands edges within 1e-140 of the particle's line back to its caller.
@@ -988,6 +997,10 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
         let j = (i + 1) % 3;
         [(v[j].x - v[i].x) * inv, (v[j].y - v[i].y) * inv]
     });
+    // An edge vector beyond the f64 range (vertices near ±f64::MAX on both sides).
+    if w.iter().flatten().any(|c| !c.is_finite()) {
+        return None;
+    }
     let area2 = w[0][0] * -w[2][1] - w[0][1] * -w[2][0];
     if area2 == 0.0 {
         // Exactly collinear input has every integral zero; a rounded zero is left to the

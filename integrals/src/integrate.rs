@@ -442,7 +442,7 @@ fn integrate_inner<K: Kernel>(
         .flatten()
         .map(|c| c.hi.abs())
         .fold(0.0, f64::max);
-    let k = 2f64.powi(-(size.log2().ceil() as i32));
+    let k = crate::math::scale_for(size);
     let kd = DD::from_f64(k);
     let u = n.u_dd.map(|p| p.map(|c| c * kd));
     let w = n.w_dd.map(|p| p.map(|c| c * kd));

@@ -207,3 +207,77 @@ fn continuous_as_a_vertex_crosses_the_support_circle() {
         }
     }
 }
+
+/// `Precision::Fast` on the same extreme inputs: every entry point finite (or an overflow
+/// error, as the default path), and `M0`, `h·G0` within `8 · fast_error_scale + 4 ε r` of the
+/// double-double answer, `r` the farthest vertex in units of `h` (absolute: `Fast` makes no
+/// promise relative to tiny answers, and it rounds the vertices to `f64` in the particle's
+/// frame, which moves a triangle reaching `r h` away by about `ε r h`).
+#[test]
+fn fast_is_finite_and_within_its_error_scale_on_extreme_inputs() {
+    use integrals::Precision::{Exact, Fast};
+    let mut rng = Rng(0x51ed_270b_2779_4f15);
+    let n = cases();
+    let mut compared = 0usize;
+    for i in 0..n {
+        let c = case(&mut rng);
+        let t = Triangle::from(c.tri);
+        let x = Point2::new(c.x[0], c.x[1]);
+        let (v, vg, full, exact, tol) = with_builtin!(c.kernel, K => (
+            integrals::value_with::<K>(&t, x, c.h, Fast),
+            integrals::value_and_gradient_with::<K>(&t, x, c.h, Fast),
+            integrals::integrate_with::<K>(&t, x, c.h, Fast),
+            integrals::value_and_gradient_with::<K>(&t, x, c.h, Exact),
+            8.0 * integrals::fast_error_scale::<K>(),
+        ));
+        let r = c
+            .tri
+            .iter()
+            .map(|v| ((v[0] - c.x[0]) / c.h).hypot((v[1] - c.x[1]) / c.h))
+            .fold(0.0, f64::max);
+        let tol = tol + 4.0 * f64::EPSILON * r;
+        let here = || {
+            format!(
+                "case {i}: {:?} x={:?} h={:e} {:?} (bits {:x?})",
+                c.tri,
+                c.x,
+                c.h,
+                c.kernel,
+                c.tri
+                    .iter()
+                    .flatten()
+                    .chain(&c.x)
+                    .chain([&c.h])
+                    .map(|v| v.to_bits())
+                    .collect::<Vec<_>>()
+            )
+        };
+        let overflow = |e: &IntegralError| matches!(e, IntegralError::Overflow);
+        match &v {
+            Ok(m0) => assert!(m0.is_finite(), "{}", here()),
+            Err(e) => assert!(overflow(e), "{}: {e}", here()),
+        }
+        match &full {
+            Ok(r) => assert!(finite(r), "{}", here()),
+            Err(e) => assert!(overflow(e), "{}: {e}", here()),
+        }
+        match (&vg, &exact) {
+            (Ok(f), Ok(e)) => {
+                compared += 1;
+                let dv = (f.value - e.value).abs();
+                let dg = ((f.gradient - e.gradient) * c.h).norm();
+                assert!(
+                    dv <= tol && dg <= tol,
+                    "{}: |ΔM0| {dv:e}, |h ΔG0| {dg:e} (fast {f:?}, exact {e:?})",
+                    here()
+                );
+                if let Ok(m0) = v {
+                    assert!((m0 - e.value).abs() <= tol, "{}", here());
+                }
+            }
+            (Err(e), _) => assert!(overflow(e), "{}: {e}", here()),
+            (Ok(_), Err(_)) => {}
+        }
+    }
+    assert!(compared > n * 8 / 10, "only {compared} compared");
+}

@@ -38,7 +38,7 @@ impl Triangle {
         if size == 0.0 {
             return true;
         }
-        let k = 2f64.powi(-(size.log2().ceil() as i32));
+        let k = crate::math::scale_for(size);
         let [a, b, c] = self.vertices.map(|v| robust::Coord {
             x: v.x * k,
             y: v.y * k,
@@ -54,5 +54,26 @@ impl From<[[Real; 2]; 3]> for Triangle {
             Point::new(v[1][0], v[1][1]),
             Point::new(v[2][0], v[2][1]),
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Coordinates up to 1e308: the predicate's scale factor is `2^-1024` there, which
+    /// `powi` computed as `1/∞ = 0` (every such triangle was "degenerate").
+    #[test]
+    fn degenerate_is_decided_near_the_top_of_the_f64_range() {
+        let t = Triangle::from([
+            [-2.898234246688731e307, 3.729617843440677e307],
+            [1.0109528666505372e308, 2.832020110813896e307],
+            [1.625440033932596e307, -8.012192901090915e307],
+        ]);
+        assert!(!t.is_degenerate());
+        let line = Triangle::from([[-1e308, -1e308], [0.0, 0.0], [1e308, 1e308]]);
+        assert!(line.is_degenerate());
+        let tiny = Triangle::from([[0.0, 0.0], [5e-324, 0.0], [0.0, 5e-324]]);
+        assert!(!tiny.is_degenerate());
     }
 }
