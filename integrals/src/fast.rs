@@ -224,8 +224,9 @@ const fn error_scale(poly: &[[&[Real]; 4]]) -> Real {
 /// multiple of it (measured: at most 1.5×); the barycentric weights `Vᵢ`, `h·Gᵢ` within the same
 /// times `max(1, (1 + r)/η)`, with `r` the largest vertex distance from the particle and `η`
 /// the smallest height of the triangle, in units of `h` (they are `αᵢ M0 + βᵢ·M1` with
-/// `|αᵢ| ≲ r/η` and `|βᵢ| ≤ 1/η`). Small elements and slivers are evaluated by the
-/// double-double direct forms instead, right to their own size.
+/// `|αᵢ| ≲ r/η` and `|βᵢ| ≤ 1/η`). A triangle reaching `r h` from the particle adds about
+/// `ε r` (its vertices are rounded to `f64` in the particle's frame). Small elements and
+/// slivers are evaluated by the double-double direct forms instead, right to their own size.
 ///
 /// | kernel | scale |
 /// | --- | --- |
