@@ -972,24 +972,28 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
     let m = h * MARGIN;
     let dx = [v[0].x - x.x, v[1].x - x.x, v[2].x - x.x];
     let dy = [v[0].y - x.y, v[1].y - x.y, v[2].y - x.y];
-    let all = |c: &[Real; 3], f: &dyn Fn(Real) -> bool| f(c[0]) && f(c[1]) && f(c[2]);
-    if all(&dx, &|c| c > m)
-        || all(&dx, &|c| c < -m)
-        || all(&dy, &|c| c > m)
-        || all(&dy, &|c| c < -m)
-    {
-        // NaN fails every comparison, so invalid input never gets here.
-        return (h.is_finite() && h > 0.0 && x.x.is_finite() && x.y.is_finite() && {
-            v.iter().all(|p| p.x.is_finite() && p.y.is_finite())
-        })
-        .then_some(Fast::Zero);
+    // Branch-free (`&`, `|` on the comparisons): which way a random triangle falls is not
+    // predictable, and a mispredicted branch costs more than the whole test.
+    let gt = |c: &[Real; 3]| (c[0] > m) & (c[1] > m) & (c[2] > m);
+    let lt = |c: &[Real; 3]| (c[0] < -m) & (c[1] < -m) & (c[2] < -m);
+    if gt(&dx) | lt(&dx) | gt(&dy) | lt(&dy) {
+        // NaN fails every comparison, so a NaN never gets here; infinities may.
+        let finite = v.iter().fold(
+            h.is_finite() & (h > 0.0) & x.x.is_finite() & x.y.is_finite(),
+            |f, p| f & p.x.is_finite() & p.y.is_finite(),
+        );
+        return finite.then_some(Fast::Zero);
     }
     let inv = 1.0 / h;
     let ux = dx.map(|c| c * inv);
     let uy = dy.map(|c| c * inv);
     const LIMIT: Real = 1e150;
-    let ok =
-        h.is_finite() && h > 0.0 && h >= 1e-150 && ux.iter().chain(&uy).all(|c| c.abs() <= LIMIT);
+    let ok = ux
+        .iter()
+        .chain(&uy)
+        .fold(h.is_finite() & (h >= 1e-150), |ok, c| {
+            ok & (c.abs() <= LIMIT)
+        });
     if !ok {
         return None;
     }
@@ -999,7 +1003,7 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
         [(v[j].x - v[i].x) * inv, (v[j].y - v[i].y) * inv]
     });
     // An edge vector beyond the f64 range (vertices near ±f64::MAX on both sides).
-    if w.iter().flatten().any(|c| !c.is_finite()) {
+    if !w.iter().flatten().fold(true, |ok, c| ok & c.is_finite()) {
         return None;
     }
     let area2 = w[0][0] * -w[2][1] - w[0][1] * -w[2][0];
@@ -1015,12 +1019,13 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
     // Cheap reject: the particle beyond one edge's line by more than the support radius
     // (`σ (u × w) < −|w|`, squared, with the same margin).
     let sigma = area2.signum();
-    for i in 0..3 {
+    let beyond = (0..3).fold(false, |any, i| {
         let c = sigma * (u[i][0] * w[i][1] - u[i][1] * w[i][0]);
         let l2 = w[i][0] * w[i][0] + w[i][1] * w[i][1];
-        if c < 0.0 && c * c > l2 * (MARGIN * MARGIN) {
-            return Some(Fast::Zero);
-        }
+        any | ((c < 0.0) & (c * c > l2 * (MARGIN * MARGIN)))
+    });
+    if beyond {
+        return Some(Fast::Zero);
     }
     // Squared distance from the particle to each edge (segment), and squared lengths.
     let mut r2_min = Real::INFINITY;
