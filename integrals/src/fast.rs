@@ -952,6 +952,28 @@ pub(crate) enum Fast {
     Edges(Primitives<Real>, [V2<Real>; 3], [V2<Real>; 3]),
 }
 
+/// Whether the triangle lies beyond the particle's support square (every integral exactly
+/// zero), for valid input: the quick reject of every entry point, small enough to inline.
+/// The margin is far above the rounding of `(v − x)/h`; invalid input (NaN, infinities,
+/// `h ≤ 0`) is never rejected here, so that the entry points report it.
+#[inline(always)]
+pub(crate) fn beyond_support_square(tri: &Triangle, x: Point, h: Real) -> bool {
+    const MARGIN: Real = 1.0 + 1e-9;
+    let v = &tri.vertices;
+    let m = h * MARGIN;
+    let dx = [v[0].x - x.x, v[1].x - x.x, v[2].x - x.x];
+    let dy = [v[0].y - x.y, v[1].y - x.y, v[2].y - x.y];
+    // Branch-free: which way a random triangle falls is not predictable.
+    let gt = |c: &[Real; 3]| (c[0] > m) & (c[1] > m) & (c[2] > m);
+    let lt = |c: &[Real; 3]| (c[0] < -m) & (c[1] < -m) & (c[2] < -m);
+    // Every difference finite (a non-finite vertex or particle makes one infinite or NaN, and
+    // so their sum times zero NaN; an overflowing sum only declines the shortcut), and a
+    // positive finite h.
+    let sum = (dx[0] + dx[1]) + (dx[2] + dy[0]) + (dy[1] + dy[2]);
+    let valid = (sum * 0.0 == 0.0) & (h > 0.0) & (h < Real::INFINITY);
+    (gt(&dx) | lt(&dx) | gt(&dy) | lt(&dy)) & valid
+}
+
 /// The fast path, or `None` when the pair needs the general path: invalid input (whose
 /// error the general path reports), coordinates beyond the range the fast path keeps
 /// finite, small elements and slivers (the double-double direct forms), or a kernel

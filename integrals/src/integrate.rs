@@ -67,6 +67,7 @@ impl TriangleIntegrals {
         self.v.iter().all(|v| v.is_finite()) && self.g.iter().all(finite) && finite(&self.g0)
     }
 
+    #[inline]
     fn zero() -> Self {
         TriangleIntegrals {
             v: [0.0; 3],
@@ -256,7 +257,20 @@ pub fn value<K: Kernel>(tri: &Triangle, x: Point, h: Real) -> Result<Real, Integ
 }
 
 /// [`value`] with a chosen [`Precision`].
+#[inline]
 pub fn value_with<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    precision: Precision,
+) -> Result<Real, IntegralError> {
+    if fast::beyond_support_square(tri, x, h) {
+        return Ok(0.0);
+    }
+    value_with_full::<K>(tri, x, h, precision)
+}
+
+fn value_with_full<K: Kernel>(
     tri: &Triangle,
     x: Point,
     h: Real,
@@ -293,7 +307,23 @@ pub fn value_and_gradient<K: Kernel>(
 }
 
 /// [`value_and_gradient`] with a chosen [`Precision`].
+#[inline]
 pub fn value_and_gradient_with<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    precision: Precision,
+) -> Result<ValueGradient, IntegralError> {
+    if fast::beyond_support_square(tri, x, h) {
+        return Ok(ValueGradient {
+            value: 0.0,
+            gradient: Vector::zeros(),
+        });
+    }
+    value_and_gradient_with_full::<K>(tri, x, h, precision)
+}
+
+fn value_and_gradient_with_full<K: Kernel>(
     tri: &Triangle,
     x: Point,
     h: Real,
@@ -380,7 +410,20 @@ pub fn integrate<K: Kernel>(
 }
 
 /// [`integrate`] with a chosen [`Precision`].
+#[inline]
 pub fn integrate_with<K: Kernel>(
+    tri: &Triangle,
+    x: Point,
+    h: Real,
+    precision: Precision,
+) -> Result<TriangleIntegrals, IntegralError> {
+    if fast::beyond_support_square(tri, x, h) {
+        return Ok(TriangleIntegrals::zero());
+    }
+    integrate_with_full::<K>(tri, x, h, precision)
+}
+
+fn integrate_with_full<K: Kernel>(
     tri: &Triangle,
     x: Point,
     h: Real,
