@@ -987,25 +987,13 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
     if !<K as FastPlan>::SUPPORTED {
         return None;
     }
+    if beyond_support_square(tri, x, h) {
+        return Some(Fast::Zero);
+    }
     let v = &tri.vertices;
-    // Quick reject, as in `normalize` (a margin far above the rounding of (v − x)/h), on the
-    // differences themselves: no division on the way out.
     const MARGIN: Real = 1.0 + 1e-9;
-    let m = h * MARGIN;
     let dx = [v[0].x - x.x, v[1].x - x.x, v[2].x - x.x];
     let dy = [v[0].y - x.y, v[1].y - x.y, v[2].y - x.y];
-    // Branch-free (`&`, `|` on the comparisons): which way a random triangle falls is not
-    // predictable, and a mispredicted branch costs more than the whole test.
-    let gt = |c: &[Real; 3]| (c[0] > m) & (c[1] > m) & (c[2] > m);
-    let lt = |c: &[Real; 3]| (c[0] < -m) & (c[1] < -m) & (c[2] < -m);
-    if gt(&dx) | lt(&dx) | gt(&dy) | lt(&dy) {
-        // NaN fails every comparison, so a NaN never gets here; infinities may.
-        let finite = v.iter().fold(
-            h.is_finite() & (h > 0.0) & x.x.is_finite() & x.y.is_finite(),
-            |f, p| f & p.x.is_finite() & p.y.is_finite(),
-        );
-        return finite.then_some(Fast::Zero);
-    }
     let inv = 1.0 / h;
     let ux = dx.map(|c| c * inv);
     let uy = dy.map(|c| c * inv);
