@@ -176,3 +176,44 @@ fn bad_input_is_an_error() {
         assert!(region_value_and_gradient_with::<K>(&mesh, &[0], nan, 1.0, p).is_err());
     }
 }
+
+/// Far from the origin and at extreme scales (the mesh and the particle moved by up to 1e12
+/// mesh sizes, everything scaled by 1e-200 … 1e200): finite, and the same sums.
+#[test]
+fn region_is_translation_and_scale_invariant() {
+    let mut r = SplitMix64(0x0E61_0002);
+    let base = jittered_square([0.0, 0.0], 1.0, 5, &mut r);
+    for _ in 0..40 {
+        let scale = 10f64.powf(400.0 * r.unit() - 200.0);
+        let shift = [
+            (r.unit() - 0.5) * 1e12 * scale,
+            (r.unit() - 0.5) * 1e12 * scale,
+        ];
+        let tris: Vec<[[f64; 2]; 3]> = base
+            .iter()
+            .map(|t| t.map(|p| [p[0] * scale + shift[0], p[1] * scale + shift[1]]))
+            .collect();
+        let mesh = mesh_of(&tris);
+        let all: Vec<u32> = (0..mesh.triangles().len() as u32).collect();
+        let x = Point2::new(
+            shift[0] + 2.4 * (r.unit() - 0.5) * scale,
+            shift[1] + 2.4 * (r.unit() - 0.5) * scale,
+        );
+        let h = (0.1 + 0.6 * r.unit()) * scale;
+        for k in [BuiltIn::Wendland4, BuiltIn::Cubic] {
+            let reference = each(k, &mesh, &all, x, h);
+            with_builtin!(k, K => {
+                let f = region_value_and_gradient_with::<K>(&mesh, &all, x, h, Precision::Fast)
+                    .unwrap();
+                assert!(f.value.is_finite() && f.gradient.x.is_finite() && f.gradient.y.is_finite());
+                // Both sides see the same (rounded) input; the vertices, up to ~15 h away, are
+                // rounded again in the particle's frame (ε r each).
+                let tol = 8.0 * integrals::fast_error_scale::<K>() + 64.0 * f64::EPSILON;
+                let e = (f.value - reference.value)
+                    .abs()
+                    .max(((f.gradient - reference.gradient) * h).norm());
+                assert!(e <= tol, "{k:?}: {e:.2e} > {tol:.1e} at scale {scale:e}");
+            });
+        }
+    }
+}
