@@ -963,15 +963,19 @@ pub(crate) fn beyond_support_square(tri: &Triangle, x: Point, h: Real) -> bool {
     let m = h * MARGIN;
     let dx = [v[0].x - x.x, v[1].x - x.x, v[2].x - x.x];
     let dy = [v[0].y - x.y, v[1].y - x.y, v[2].y - x.y];
-    // Branch-free: which way a random triangle falls is not predictable.
-    let gt = |c: &[Real; 3]| (c[0] > m) & (c[1] > m) & (c[2] > m);
-    let lt = |c: &[Real; 3]| (c[0] < -m) & (c[1] < -m) & (c[2] < -m);
-    // Every difference finite (a non-finite vertex or particle makes one infinite or NaN, and
-    // so their sum times zero NaN; an overflowing sum only declines the shortcut), and a
-    // positive finite h.
+    // Branch-free (which way a random triangle falls is not predictable) on the bounding box,
+    // with `lo`/`hi` as plain comparisons (one instruction each; they may drop a NaN, which
+    // the validity test below catches).
+    let lo = |a: Real, b: Real| if a < b { a } else { b };
+    let hi = |a: Real, b: Real| if a > b { a } else { b };
+    let (x0, x1) = (lo(lo(dx[0], dx[1]), dx[2]), hi(hi(dx[0], dx[1]), dx[2]));
+    let (y0, y1) = (lo(lo(dy[0], dy[1]), dy[2]), hi(hi(dy[0], dy[1]), dy[2]));
+    let beyond = (x0 > m) | (x1 < -m) | (y0 > m) | (y1 < -m);
+    // Valid input: every difference finite (a NaN or infinite vertex or particle, or an
+    // overflowing difference or sum, makes the sum non-finite and declines the shortcut).
     let sum = (dx[0] + dx[1]) + (dx[2] + dy[0]) + (dy[1] + dy[2]);
-    let valid = (sum * 0.0 == 0.0) & (h > 0.0) & (h < Real::INFINITY);
-    (gt(&dx) | lt(&dx) | gt(&dy) | lt(&dy)) & valid
+    let finite = sum.is_finite();
+    beyond & finite & (h > 0.0) & (h < Real::INFINITY)
 }
 
 /// The fast path, or `None` when the pair needs the general path: invalid input (whose
