@@ -33,7 +33,7 @@
 //! R. Winchenbach, A. Kolb, N. Thuerey, "Fully Analytic Higher-Order Boundary Integrals for
 //! Two-Dimensional SPH", §IV (edge reduction), eqs. 27–33 (the powers of `ρ` on an edge).
 
-use crate::edge::{Primitives, Terms, V2};
+use crate::edge::{cross, Primitives, Terms, V2};
 use crate::geometry::Triangle;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real};
@@ -866,12 +866,10 @@ pub(crate) fn region<K: Kernel>(edges: &[[V2<Real>; 2]], winding: i32) -> Option
             continue;
         }
         // Ψ vanishes outside the support: skip edges that do not reach it.
-        let t = (-(p[0] * w[0] + p[1] * w[1]) / l2).clamp(0.0, 1.0);
-        let (qx, qy) = (p[0] + t * w[0], p[1] + t * w[1]);
-        if qx * qx + qy * qy >= 1.0 {
+        if dist2_to_segment(p, w) >= 1.0 {
             continue;
         }
-        let c = p[0] * w[1] - p[1] * w[0];
+        let c = cross(p, w);
         if c * c <= 1e-280 * l2 {
             return None;
         }
@@ -952,30 +950,58 @@ pub(crate) enum Fast {
     Edges(Primitives<Real>, [V2<Real>; 3], [V2<Real>; 3]),
 }
 
-/// Whether the triangle lies beyond the particle's support square (every integral exactly
-/// zero), for valid input: the quick reject of every entry point, small enough to inline.
-/// The margin is far above the rounding of `(v − x)/h`; invalid input (NaN, infinities,
-/// `h ≤ 0`) is never rejected here, so that the entry points report it.
+/// The margin of the support-square rejects, far above the rounding of `(v − x)/h`.
+pub(crate) const REJECT_MARGIN: Real = 1.0 + 1e-9;
+
+/// Whether the box of the points `(dx[i], dy[i])` lies beyond the square `[−m, m]²` (a side
+/// of it beyond one of the square's). Branch-free (which way a random triangle falls is not
+/// predictable), with `lo`/`hi` as plain comparisons: one instruction each, and they may drop
+/// a NaN, so callers decide NaN input first.
 #[inline(always)]
-pub(crate) fn beyond_support_square(tri: &Triangle, x: Point, h: Real) -> bool {
-    const MARGIN: Real = 1.0 + 1e-9;
-    let v = &tri.vertices;
-    let m = h * MARGIN;
-    let dx = [v[0].x - x.x, v[1].x - x.x, v[2].x - x.x];
-    let dy = [v[0].y - x.y, v[1].y - x.y, v[2].y - x.y];
-    // Branch-free (which way a random triangle falls is not predictable) on the bounding box,
-    // with `lo`/`hi` as plain comparisons (one instruction each; they may drop a NaN, which
-    // the validity test below catches).
+pub(crate) fn box_beyond(dx: &[Real; 3], dy: &[Real; 3], m: Real) -> bool {
     let lo = |a: Real, b: Real| if a < b { a } else { b };
     let hi = |a: Real, b: Real| if a > b { a } else { b };
     let (x0, x1) = (lo(lo(dx[0], dx[1]), dx[2]), hi(hi(dx[0], dx[1]), dx[2]));
     let (y0, y1) = (lo(lo(dy[0], dy[1]), dy[2]), hi(hi(dy[0], dy[1]), dy[2]));
-    let beyond = (x0 > m) | (x1 < -m) | (y0 > m) | (y1 < -m);
+    (x0 > m) | (x1 < -m) | (y0 > m) | (y1 < -m)
+}
+
+/// `v − x` for the three vertices, by coordinate.
+#[inline(always)]
+fn differences(tri: &Triangle, x: Point) -> ([Real; 3], [Real; 3]) {
+    let v = &tri.vertices;
+    (
+        [v[0].x - x.x, v[1].x - x.x, v[2].x - x.x],
+        [v[0].y - x.y, v[1].y - x.y, v[2].y - x.y],
+    )
+}
+
+/// Whether the triangle lies beyond the particle's support square (every integral exactly
+/// zero), for valid input: the quick reject of every entry point, small enough to inline.
+/// Invalid input (NaN, infinities, `h ≤ 0`) is never rejected here, so that the entry points
+/// report it.
+#[inline(always)]
+pub(crate) fn beyond_support_square(tri: &Triangle, x: Point, h: Real) -> bool {
+    let (dx, dy) = differences(tri, x);
     // Valid input: every difference finite (a NaN or infinite vertex or particle, or an
     // overflowing difference or sum, makes the sum non-finite and declines the shortcut).
     let sum = (dx[0] + dx[1]) + (dx[2] + dy[0]) + (dy[1] + dy[2]);
-    let finite = sum.is_finite();
-    beyond & finite & (h > 0.0) & (h < Real::INFINITY)
+    let valid = sum.is_finite() & (h > 0.0) & (h < Real::INFINITY);
+    box_beyond(&dx, &dy, h * REJECT_MARGIN) & valid
+}
+
+/// `|p + t w|²` minimised over `t ∈ [0, 1]`: the squared distance from the particle (the
+/// origin) to the segment from `p` to `p + w`.
+#[inline(always)]
+pub(crate) fn dist2_to_segment(p: V2<Real>, w: V2<Real>) -> Real {
+    let l2 = w[0] * w[0] + w[1] * w[1];
+    let t = if l2 > 0.0 {
+        (-(p[0] * w[0] + p[1] * w[1]) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let (qx, qy) = (p[0] + t * w[0], p[1] + t * w[1]);
+    qx * qx + qy * qy
 }
 
 /// The fast path, or `None` when the pair needs the general path: invalid input (whose
@@ -991,22 +1017,17 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
     if !<K as FastPlan>::SUPPORTED {
         return None;
     }
-    if beyond_support_square(tri, x, h) {
-        return Some(Fast::Zero);
-    }
+    // (The entry points have run `beyond_support_square` already.)
     let v = &tri.vertices;
-    const MARGIN: Real = 1.0 + 1e-9;
-    let dx = [v[0].x - x.x, v[1].x - x.x, v[2].x - x.x];
-    let dy = [v[0].y - x.y, v[1].y - x.y, v[2].y - x.y];
+    let (dx, dy) = differences(tri, x);
     let inv = 1.0 / h;
     let ux = dx.map(|c| c * inv);
     let uy = dy.map(|c| c * inv);
-    const LIMIT: Real = 1e150;
     let ok = ux
         .iter()
         .chain(&uy)
         .fold(h.is_finite() & (h >= 1e-150), |ok, c| {
-            ok & (c.abs() <= LIMIT)
+            ok & (c.abs() <= crate::integrate::U_LIMIT)
         });
     if !ok {
         return None;
@@ -1034,35 +1055,21 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
     // (`σ (u × w) < −|w|`, squared, with the same margin).
     let sigma = area2.signum();
     let beyond = (0..3).fold(false, |any, i| {
-        let c = sigma * (u[i][0] * w[i][1] - u[i][1] * w[i][0]);
+        let c = sigma * cross(u[i], w[i]);
         let l2 = w[i][0] * w[i][0] + w[i][1] * w[i][1];
-        any | ((c < 0.0) & (c * c > l2 * (MARGIN * MARGIN)))
+        any | ((c < 0.0) & (c * c > l2 * (REJECT_MARGIN * REJECT_MARGIN)))
     });
     if beyond {
         return Some(Fast::Zero);
     }
     // Squared distance from the particle to each edge (segment), and squared lengths.
-    let mut r2_min = Real::INFINITY;
-    let mut l2_max: Real = 0.0;
-    for i in 0..3 {
-        let (a, e) = (u[i], w[i]);
-        let l2 = e[0] * e[0] + e[1] * e[1];
-        l2_max = l2_max.max(l2);
-        let t = if l2 > 0.0 {
-            (-(a[0] * e[0] + a[1] * e[1]) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        let (qx, qy) = (a[0] + t * e[0], a[1] + t * e[1]);
-        r2_min = r2_min.min(qx * qx + qy * qy);
-    }
+    let r2_min = (0..3).fold(Real::INFINITY, |r, i| r.min(dist2_to_segment(u[i], w[i])));
+    let l2_max = w
+        .iter()
+        .fold(0.0, |l: Real, e| l.max(e[0] * e[0] + e[1] * e[1]));
     if r2_min >= 1.0 {
         // No edge reaches into the support: the disc is wholly inside or wholly outside.
-        let s = area2.signum();
-        let inside = (0..3).all(|i| {
-            let (a, b) = (u[i], u[(i + 1) % 3]);
-            s * (a[0] * b[1] - a[1] * b[0]) > 0.0
-        });
+        let inside = (0..3).all(|i| sigma * cross(u[i], u[(i + 1) % 3]) > 0.0);
         return Some(if inside { Fast::Disc(u, w) } else { Fast::Zero });
     }
     // Small elements and slivers: answers far below the absolute accuracy of the closed forms

@@ -99,7 +99,7 @@ pub(crate) struct Normalized {
 }
 
 /// Largest normalised coordinate `|(v − x)/h|` accepted (beyond it, squares overflow).
-const U_LIMIT: f64 = 1e150;
+pub(crate) const U_LIMIT: f64 = 1e150;
 
 /// `Ok(None)` for an exactly degenerate triangle (every integral is exactly zero).
 pub(crate) fn normalize(
@@ -125,14 +125,9 @@ pub(crate) fn normalize(
     }
     // Quick reject (a few ns): the triangle's bounding box, in plain f64 with a margin far
     // above the rounding of (v − x)/h, lies beyond the support square.
-    const MARGIN: f64 = 1.0 + 1e-9;
     let ux = tri.vertices.map(|v| (v.x - x.x) / h);
     let uy = tri.vertices.map(|v| (v.y - x.y) / h);
-    if ux.iter().all(|&c| c > MARGIN)
-        || ux.iter().all(|&c| c < -MARGIN)
-        || uy.iter().all(|&c| c > MARGIN)
-        || uy.iter().all(|&c| c < -MARGIN)
-    {
+    if fast::box_beyond(&ux, &uy, fast::REJECT_MARGIN) {
         return Ok(None);
     }
     if tri.is_degenerate() {
@@ -522,7 +517,7 @@ fn barycentric_f64(
     w: &[V2<Real>; 3],
     h: Real,
 ) -> TriangleIntegrals {
-    let cross = |a: V2<Real>, b: V2<Real>| a[0] * b[1] - a[1] * b[0];
+    let cross = edge::cross::<Real>;
     let inv_area2 = 1.0 / cross(w[0], [-w[2][0], -w[2][1]]);
     let mut v = [0.0; 3];
     let mut g = [Vector::zeros(); 3];

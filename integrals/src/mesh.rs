@@ -25,11 +25,11 @@
 //! R. Winchenbach, A. Kolb, N. Thuerey, "Fully Analytic Higher-Order Boundary Integrals for
 //! Two-Dimensional SPH", §IV (edge reduction), §VI (boundary density and pressure terms).
 
-use crate::edge::V2;
+use crate::edge::{cross, V2};
 use crate::error::IntegralError;
 use crate::fast;
 use crate::geometry::Triangle;
-use crate::integrate::{value_and_gradient_with, Precision, ValueGradient};
+use crate::integrate::{value_and_gradient_with, Precision, ValueGradient, U_LIMIT};
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
 use std::cell::RefCell;
@@ -274,27 +274,20 @@ fn region_in<K: Kernel>(
         let v = mesh.vertices[i as usize];
         [(v.x - x.x) * inv, (v.y - x.y) * inv]
     };
-    const LIMIT: Real = 1e150;
-    const MARGIN: Real = 1.0 + 1e-9;
     let mut winding = 0i32;
     for &t in which {
         let tri = mesh.triangles[t as usize];
         let u = tri.map(norm);
-        if u.iter().flatten().any(|c| c.is_nan() || c.abs() > LIMIT) {
+        if u.iter().flatten().any(|c| c.is_nan() || c.abs() > U_LIMIT) {
             return None;
         }
         // Beyond the support square: the triangle adds nothing (its edges that it shares with
         // a nearer triangle do not reach the support either, and it cannot contain the
         // particle).
-        let beyond = |k: usize, f: fn(Real) -> bool| u.iter().all(|p| f(p[k]));
-        if beyond(0, |c| c > MARGIN)
-            || beyond(0, |c| c < -MARGIN)
-            || beyond(1, |c| c > MARGIN)
-            || beyond(1, |c| c < -MARGIN)
-        {
+        let (ux, uy) = (u.map(|p| p[0]), u.map(|p| p[1]));
+        if fast::box_beyond(&ux, &uy, fast::REJECT_MARGIN) {
             continue;
         }
-        let cross = |a: V2<Real>, b: V2<Real>| a[0] * b[1] - a[1] * b[0];
         let w = |i: usize| [u[(i + 1) % 3][0] - u[i][0], u[(i + 1) % 3][1] - u[i][1]];
         let area2 = cross(w(0), w(1));
         if area2 == 0.0 {
