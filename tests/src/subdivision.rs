@@ -102,6 +102,19 @@ pub fn disagreement(
     worst
 }
 
+/// Asserts that `tri` (particle at the origin) agrees with its halves split at each edge in
+/// turn, within `tol` ([`disagreement`]); `what` names the case in the message.
+pub fn assert_bisections_agree(k: BuiltIn, tri: [[f64; 2]; 3], h: f64, tol: f64, what: &str) {
+    for edge in 0..3 {
+        let (dv, dg) = disagreement(k, tri, &bisect(tri, edge), [0.0, 0.0], h);
+        assert!(
+            dv <= tol && dg <= tol,
+            "{} {what} {tri:?} h={h}, split at edge {edge}: ΔV {dv:e}, ΔG {dg:e}",
+            k.info().name
+        );
+    }
+}
+
 /// `c` rounded to a multiple of `q` (a power of two): sums and halves of such coordinates
 /// are exact while they stay below `2^53 q`.
 pub fn snap(c: f64, q: f64) -> f64 {

@@ -8,7 +8,7 @@
 
 use integrals::kernels::BuiltIn;
 use tests::strategies::SplitMix64;
-use tests::subdivision::{bisect, disagreement, eval, snap};
+use tests::subdivision::{assert_bisections_agree, eval, snap};
 
 /// An edge at distance `1 − depth` (in h) from the particle at the origin, the third vertex
 /// farther out; every vertex outside the support.
@@ -47,14 +47,7 @@ fn grazing_caps_agree_with_their_halves() {
             }
             // Halves across the cutting edge (children reach in on both sides of the cut)
             // and across the other edges.
-            for edge in 0..3 {
-                let (dv, dg) = disagreement(k, tri, &bisect(tri, edge), [0.0, 0.0], h);
-                assert!(
-                    dv <= 1e-12 && dg <= 1e-12,
-                    "{} cap {tri:?} h={h}, split at edge {edge}: ΔV {dv:e}, ΔG {dg:e}",
-                    k.info().name
-                );
-            }
+            assert_bisections_agree(k, tri, h, 1e-12, "cap");
             checked += 1;
         }
     }

@@ -10,7 +10,7 @@
 use integrals::kernels::BuiltIn;
 use integrals::{Triangle, TriangleIntegrals};
 use tests::strategies::SplitMix64;
-use tests::subdivision::{bisect, disagreement, eval, snap};
+use tests::subdivision::{assert_bisections_agree, eval, snap};
 
 /// A sliver: a base of length 0.2 … 2 h, the apex at a random fraction along it and at a
 /// relative height 1e-15 … 1e-4, the particle at the origin on the base's line, just off it
@@ -56,14 +56,7 @@ fn slivers_agree_with_their_halves() {
             if Triangle::from(tri).is_degenerate() {
                 continue;
             }
-            for edge in 0..3 {
-                let (dv, dg) = disagreement(k, tri, &bisect(tri, edge), [0.0, 0.0], h);
-                assert!(
-                    dv <= 1e-13 && dg <= 1e-13,
-                    "{} sliver {tri:?} h={h}, split at edge {edge}: ΔV {dv:e}, ΔG {dg:e}",
-                    k.info().name
-                );
-            }
+            assert_bisections_agree(k, tri, h, 1e-13, "sliver");
             checked += 1;
         }
     }
