@@ -36,10 +36,21 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 use std::fmt;
 
+/// Per-thread buffers of [`region_fast`], reused from call to call (no allocation per
+/// particle once they have grown).
+struct Scratch {
+    /// The net orientation of every edge (all zero between calls).
+    net: Vec<i32>,
+    /// The edges whose `net` this call touched.
+    touched: Vec<u32>,
+    /// The boundary edges left after cancellation, in normalised coordinates.
+    edges: Vec<[V2<Real>; 2]>,
+}
+
 thread_local! {
-    /// Per-thread scratch of [`region_fast`]: the net orientation of every edge (all zero
-    /// between calls) and the edges touched.
-    static SCRATCH: RefCell<(Vec<i32>, Vec<u32>)> = const { RefCell::new((Vec::new(), Vec::new())) };
+    static SCRATCH: RefCell<Scratch> = const {
+        RefCell::new(Scratch { net: Vec::new(), touched: Vec::new(), edges: Vec::new() })
+    };
 }
 
 /// A triangle mesh with shared vertices: the boundary geometry of a scene.
@@ -246,16 +257,16 @@ fn region_fast<K: Kernel>(mesh: &Mesh, which: &[u32], x: Point, h: Real) -> Opti
         return None;
     }
     SCRATCH.with(|cell| {
-        let mut guard = cell.borrow_mut();
-        let (net, touched) = &mut *guard;
-        if net.len() < mesh.edges.len() {
-            net.resize(mesh.edges.len(), 0);
+        let scratch = &mut *cell.borrow_mut();
+        if scratch.net.len() < mesh.edges.len() {
+            scratch.net.resize(mesh.edges.len(), 0);
         }
-        touched.clear();
-        let r = region_in::<K>(mesh, which, x, h, net, touched);
-        // Leave the scratch all zero for the next call, whatever happened.
-        for &e in touched.iter() {
-            net[e as usize] = 0;
+        scratch.touched.clear();
+        scratch.edges.clear();
+        let r = region_in::<K>(mesh, which, x, h, scratch);
+        // Leave `net` all zero for the next call, whatever happened.
+        for &e in &scratch.touched {
+            scratch.net[e as usize] = 0;
         }
         r
     })
@@ -266,9 +277,13 @@ fn region_in<K: Kernel>(
     which: &[u32],
     x: Point,
     h: Real,
-    net: &mut [i32],
-    touched: &mut Vec<u32>,
+    scratch: &mut Scratch,
 ) -> Option<ValueGradient> {
+    let Scratch {
+        net,
+        touched,
+        edges,
+    } = scratch;
     let inv = 1.0 / h;
     let norm = |i: u32| {
         let v = mesh.vertices[i as usize];
@@ -318,7 +333,6 @@ fn region_in<K: Kernel>(
             *slot += sigma * if a < b { 1 } else { -1 };
         }
     }
-    let mut edges: Vec<[V2<Real>; 2]> = Vec::new();
     for &e in touched.iter() {
         let c = net[e as usize];
         if c == 0 {
@@ -334,7 +348,7 @@ fn region_in<K: Kernel>(
             edges.push([p, w]);
         }
     }
-    let (m0, g0) = fast::region::<K>(&edges, winding)?;
+    let (m0, g0) = fast::region::<K>(edges, winding)?;
     let r = ValueGradient {
         value: m0,
         gradient: Vector::new(g0[0], g0[1]) * inv,
