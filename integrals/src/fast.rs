@@ -786,12 +786,6 @@ fn edge<K: Kernel, const TM: u8, const PSI: bool, S: Sink>(
     Some(e)
 }
 
-/// The primitives of a normalised triangle (vertices `u`, edge vectors `w`), in `f64`.
-#[inline]
-fn triangle<K: Kernel, const TM: u8>(u: &[V2<Real>; 3], w: &[V2<Real>; 3]) -> Primitives<Real> {
-    edges3::<K, TM, false>(u, w)
-}
-
 /// The sum of three edge integrals, from `u[i]` to `u[i] + w[i]` (a zero `w` is no edge):
 /// of `Φ` (a triangle), or with `PSI` of `Ψ = Φ − Φ_outside` (edges of a region).
 #[inline(always)]
@@ -1080,7 +1074,8 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
     if l2_max <= small * small * r2_min || area2 * area2 <= thin * thin * l2_max * l2_max.min(1.0) {
         return None;
     }
-    let mut p = triangle::<K, TM>(&u, &w);
+    // The triangle's own edges, integrating Φ.
+    let mut p = edges3::<K, TM, false>(&u, &w);
     if area2 < 0.0 {
         p.m0 = -p.m0;
         p.m1 = p.m1.map(|c| -c);
