@@ -518,6 +518,9 @@ fn barycentric_f64(
     h: Real,
 ) -> TriangleIntegrals {
     let cross = edge::cross::<Real>;
+    // (A product, not a quotient: `1/h` is exact for the powers of two and within an ulp
+    // otherwise, far inside the fast path's error.)
+    let ih = 1.0 / h;
     let inv_area2 = 1.0 / cross(w[0], [-w[2][0], -w[2][1]]);
     let mut v = [0.0; 3];
     let mut g = [Vector::zeros(); 3];
@@ -530,12 +533,12 @@ fn barycentric_f64(
         g[i] = Vector::new(
             alpha * p.g0[0] + xx * beta[0] + xy * beta[1],
             alpha * p.g0[1] + xy * beta[0] + yy * beta[1],
-        ) / h;
+        ) * ih;
     }
     TriangleIntegrals {
         v,
         g,
         m0: p.m0,
-        g0: Vector::new(p.g0[0], p.g0[1]) / h,
+        g0: Vector::new(p.g0[0], p.g0[1]) * ih,
     }
 }

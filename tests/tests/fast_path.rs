@@ -20,17 +20,22 @@ fn cases() -> usize {
         .unwrap_or(6000)
 }
 
-/// A harsher configuration than `ordinary`: vertices anywhere within `3h` (thin, obtuse and
-/// grazing triangles included), and the particle anywhere within `0.5h` of the origin.
-fn wild(r: &mut SplitMix64) -> Config {
-    let scale = [0.3, 1.0, 3.0][(r.unit() * 3.0) as usize % 3];
+/// Vertices uniform in `[−s, s]²`, with `s` one of `scales` at random.
+fn random_triangle(r: &mut SplitMix64, scales: [f64; 3]) -> [[f64; 2]; 3] {
+    let scale = scales[(r.unit() * 3.0) as usize % 3];
     let mut p = || {
         [
             (r.unit() - 0.5) * 2.0 * scale,
             (r.unit() - 0.5) * 2.0 * scale,
         ]
     };
-    let tri = [p(), p(), p()];
+    [p(), p(), p()]
+}
+
+/// A harsher configuration than `ordinary`: vertices anywhere within `3h` (thin, obtuse and
+/// grazing triangles included), and the particle anywhere within `0.5h` of the origin.
+fn wild(r: &mut SplitMix64) -> Config {
+    let tri = random_triangle(r, [0.3, 1.0, 3.0]);
     let x = [(r.unit() - 0.5) * 0.5, (r.unit() - 0.5) * 0.5];
     Config { x, h: 1.0, tri }
 }
@@ -75,10 +80,10 @@ fn worst_ratio(k: BuiltIn, configs: &[Config]) -> (f64, Config) {
     })
 }
 
-#[test]
-fn fast_agrees_with_double_double_on_ordinary_configurations() {
-    let mut r = SplitMix64(0xFA57_0001);
-    let configs: Vec<Config> = (0..cases()).map(|_| ordinary(r.units())).collect();
+/// Every built-in kernel within tolerance on [`cases`] configurations drawn by `draw`.
+fn assert_agrees(seed: u64, mut draw: impl FnMut(&mut SplitMix64) -> Config) {
+    let mut r = SplitMix64(seed);
+    let configs: Vec<Config> = (0..cases()).map(|_| draw(&mut r)).collect();
     for k in BuiltIn::ALL {
         let (ratio, c) = worst_ratio(k, &configs);
         assert!(ratio <= 1.0, "{k:?}: {ratio:.2} × tolerance at {c:?}");
@@ -86,13 +91,38 @@ fn fast_agrees_with_double_double_on_ordinary_configurations() {
 }
 
 #[test]
+fn fast_agrees_with_double_double_on_ordinary_configurations() {
+    assert_agrees(0xFA57_0001, |r| ordinary(r.units()));
+}
+
+#[test]
 fn fast_agrees_with_double_double_on_wild_configurations() {
-    let mut r = SplitMix64(0xFA57_0002);
-    let configs: Vec<Config> = (0..cases()).map(|_| wild(&mut r)).collect();
-    for k in BuiltIn::ALL {
-        let (ratio, c) = worst_ratio(k, &configs);
-        assert!(ratio <= 1.0, "{k:?}: {ratio:.2} × tolerance at {c:?}");
-    }
+    assert_agrees(0xFA57_0002, wild);
+}
+
+/// The particle right next to a vertex or an edge of a long triangle (from 1e-2 down to 1e-12
+/// of `h`): the kernels of one piece integrate `Ψ = Φ − Φ_outside`, whose `1/ρ²` terms inside
+/// the support make the chords' ends sensitive to rounding near the particle (a vertex's
+/// abscissa formed as `s₀ + |w|` was off by `ε |s₀|` there: up to 5 × 10⁴ × the tolerance).
+fn near_vertex_or_edge(r: &mut SplitMix64) -> Config {
+    let tri = random_triangle(r, [1.0, 2.0, 3.0]);
+    let gap = 10f64.powf(-2.0 - 10.0 * r.unit());
+    let angle = std::f64::consts::TAU * r.unit();
+    let (k, t) = ((r.unit() * 3.0) as usize % 3, r.unit());
+    // A vertex, or a point on an edge, moved by `gap` in a random direction.
+    let (a, b) = (tri[k], tri[(k + 1) % 3]);
+    let on = if r.unit() < 0.5 {
+        a
+    } else {
+        [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+    };
+    let x = [on[0] + gap * angle.cos(), on[1] + gap * angle.sin()];
+    Config { x, h: 1.0, tri }
+}
+
+#[test]
+fn fast_agrees_with_double_double_next_to_vertices_and_edges() {
+    assert_agrees(0xFA57_0003, near_vertex_or_edge);
 }
 
 /// Small elements and slivers leave the fast path for the double-double direct forms: their

@@ -39,6 +39,11 @@ use crate::kernel::Kernel;
 use crate::math::{Point, Real};
 use crate::{sliver, small_element};
 
+mod one_zone;
+mod simd;
+
+use simd::F4;
+
 /// Largest power of `ρ` in any `Φ` the fast path handles (others take the general path).
 const MAX_POWER: usize = 24;
 
@@ -193,6 +198,8 @@ trait FastPlan: Kernel {
     /// zone inside): what a closed region's edges integrate once its winding number has
     /// accounted for the constant ([`region`]).
     const PSI_TABLES: [ZoneTable; ZONES] = psi_tables(Self::PHI_POLY);
+    /// Whether [`one_zone`] serves `Self`.
+    const ONE_ZONE: bool = one_zone::applies::<Self>();
     /// `ε · maxₚ,zone Σₖ |cₖ|` (see [`fast_error_scale`]).
     const ERROR_SCALE: Real = error_scale(Self::PHI_POLY);
 }
@@ -310,7 +317,12 @@ impl Angles {
     /// Adds `Δθ = atan(b/d) − atan(a/d)`.
     #[inline(always)]
     fn add(&mut self, zone: usize, d: Real, a: End, b: End) {
-        let (c, s) = (d * d + a.s * b.s, d * (b.s - a.s));
+        self.add_cs(zone, d * d + a.s * b.s, d * (b.s - a.s));
+    }
+
+    /// Adds the angle of `c + i s` (`= ρ_a ρ_b e^{iΔθ}`, `|Δθ| < π`); `1 + 0i` adds nothing.
+    #[inline(always)]
+    fn add_cs(&mut self, zone: usize, c: Real, s: Real) {
         let (re, im) = (self.re[zone], self.im[zone]);
         let (mut nre, mut nim) = (re * c - im * s, re * s + im * c);
         // The lower half-plane is `im < 0` or `im = −0` (where atan2 gives −π).
@@ -355,18 +367,6 @@ struct EdgeSum {
     g1: [Real; 3],
 }
 
-/// `ln(b + ρ_b) − ln(a + ρ_a)`, each argument formed without cancellation (`d ≠ 0`).
-#[inline]
-fn delta_log(d: Real, a: End, b: End) -> Real {
-    if a.s >= 0.0 {
-        ((b.s + b.rho) / (a.s + a.rho)).ln()
-    } else if b.s <= 0.0 {
-        ((a.rho - a.s) / (b.rho - b.s)).ln()
-    } else {
-        ((b.s + b.rho) * (a.rho - a.s) / (d * d)).ln()
-    }
-}
-
 /// Up to [`LANES`] pieces of one zone in lanes (structure of arrays); unused lanes are
 /// empty pieces (`a = b = 0`, `ρ = 1`, `d = 0`), which contribute nothing.
 #[derive(Clone, Copy)]
@@ -408,113 +408,248 @@ const LANES: usize = 4;
 /// most twice.
 const MAX_PIECES: usize = 3 * (2 * (ZONES - 1) - 1);
 
-/// The polynomial part (powers `m ≥ −1`) of the integrals over [`LANES`] pieces of the same
-/// zone, in their edge frames, added to `acc[piece.edge]`.
+/// Edge-frame sums of [`LANES`] pieces, one per lane: `M0`, `M1` and `G0` in `(ν, e)`, `G1`
+/// in `(νν, νe, ee)`.
+#[derive(Clone, Copy)]
+struct LaneSums {
+    m0: F4,
+    m1: [F4; 2],
+    g0: [F4; 2],
+    g1: [F4; 3],
+}
+
+/// `Δ ln(s + ρ)` over the pieces `[a, b]` of four lanes, each argument formed without
+/// cancellation (`ln((b + ρ_b)/(a + ρ_a))` for `a ≥ 0`, `ln((ρ_a − a)/(ρ_b − b))` for `b ≤ 0`,
+/// else `ln((b + ρ_b)(ρ_a − a)/d²)`, by selects); an empty lane (`a = b = 0`, `ρ = 1`) gives 0.
 #[inline(always)]
-fn poly_lanes<K: Kernel, const TM: u8>(acc: &mut [EdgeSum], zone: usize, p: &Lanes) {
+fn delta_log4(d2: F4, sa: F4, ra: F4, sb: F4, rb: F4) -> F4 {
+    let zero = F4::splat(0.0);
+    let (pos, neg) = (sa.simd_ge(zero), sb.simd_le(zero));
+    let (up, down) = (sb + rb, ra - sa);
+    let num = pos.select(up, neg.select(down, up * down));
+    let den = pos.select(sa + ra, neg.select(rb - sb, d2));
+    simd::ln4(num / den)
+}
+
+/// The polynomial part (powers `m ≥ −1`) of the integrals over [`LANES`] pieces of zone `Z`
+/// (signed distances `d`, ends `sa`, `sb` with their `ρ`), in their edge frames.
+///
+/// The steps are unrolled ([`unrolled!`]) and guarded by `t < steps`, a constant of the
+/// monomorphised code ([`Plan`]), like the coefficients: each kernel gets straight-line code,
+/// and a zero coefficient costs nothing.
+#[inline(always)]
+fn poly_f4<K: Kernel, const TM: u8, const Z: usize>(
+    d: F4,
+    sa: F4,
+    ra: F4,
+    sb: F4,
+    rb: F4,
+) -> LaneSums {
     let terms = terms_of(TM);
-    let tb = &<K as FastPlan>::TABLES[zone];
-    let used = [true, terms.m1, terms.g0, terms.g1];
-    let (mut steps, mut log) = (0, false);
-    for ((&u, &n), &l) in used.iter().zip(&tb.steps).zip(&tb.log) {
-        if u {
-            steps = steps.max(n);
-            log |= l;
-        }
-    }
-    let steps = steps.min(WIDTH);
+    let tb = &<K as FastPlan>::TABLES[Z];
+    let steps = Plan::<K, TM, Z>::STEPS;
+    let z = F4::splat(0.0);
     if steps == 0 {
-        return;
+        return LaneSums {
+            m0: z,
+            m1: [z; 2],
+            g0: [z; 2],
+            g1: [z; 3],
+        };
     }
-    let (d, sa, ra, sb, rb) = (p.d, p.sa, p.ra, p.sb, p.rb);
-    let mut d2 = [0.0; LANES];
-    let mut lg = [0.0; LANES];
-    for l in 0..LANES {
-        d2[l] = d[l] * d[l];
-        if log && sb[l] > sa[l] {
-            let a = End {
-                s: sa[l],
-                rho: ra[l],
-            };
-            let b = End {
-                s: sb[l],
-                rho: rb[l],
-            };
-            lg[l] = delta_log(d[l], a, b);
-        }
-    }
-    let z = [0.0; LANES];
-    let (mut m0, mut vn0, mut vn1, mut ve0, mut ve1, mut nn, mut ne, mut ee) =
-        (z, z, z, z, z, z, z, z);
+    let d2 = d * d;
+    let lg = if Plan::<K, TM, Z>::LOG {
+        delta_log4(d2, sa, ra, sb, rb)
+    } else {
+        z
+    };
     // t = 0: ΔI₋₁.
-    for l in 0..LANES {
-        m0[l] = tb.m0[0] * lg[l];
-        vn0[l] = tb.vn[0][0] * lg[l];
-        vn1[l] = tb.vn[1][0] * lg[l];
-        nn[l] = tb.nn[0] * lg[l];
-        ee[l] = tb.ee[0] * lg[l];
-    }
+    let (mut m0, mut vn0, mut vn1, mut nn, mut ee) = (
+        tb.m0[0] * lg,
+        tb.vn[0][0] * lg,
+        tb.vn[1][0] * lg,
+        tb.nn[0] * lg,
+        tb.ee[0] * lg,
+    );
+    let (mut ve0, mut ve1, mut ne) = (z, z, z);
     // Recurrence: `i1 = ΔI_{t−1}`, `i2 = ΔI_{t−2}`, `i3 = ΔI_{t−3}`; `dr = Δρᵗ`.
     let (mut i3, mut i2) = (z, lg);
-    let (mut pa, mut pb) = ([1.0; LANES], [1.0; LANES]);
-    for t in 1..steps {
-        let mut i1 = z;
-        let f = (t - 1) as Real;
-        let inv = INV[t - 1];
-        for l in 0..LANES {
-            // ΔI_{t−1} = (Δ(s ρ^{t−1}) + (t − 1) d² ΔI_{t−3}) / t, with ΔI₀ = Δs.
-            i1[l] = (sb[l] * pb[l] - sa[l] * pa[l] + f * d2[l] * i3[l]) * inv;
-            pa[l] *= ra[l];
-            pb[l] *= rb[l];
-        }
-        let c = [
-            tb.m0[t],
-            tb.vn[0][t],
-            tb.ve[0][t],
-            tb.vn[1][t],
-            tb.ve[1][t],
-            tb.nn[t],
-            tb.ne[t],
-            tb.ee[t],
-        ];
-        for l in 0..LANES {
-            let dr = pb[l] - pa[l];
-            m0[l] += c[0] * i1[l];
-            if terms.m1 {
-                vn0[l] += c[1] * i1[l];
-                ve0[l] += c[2] * dr;
+    let (mut pa, mut pb) = (F4::splat(1.0), F4::splat(1.0));
+    macro_rules! step {
+        ($t:literal) => {
+            if $t < steps {
+                let t: usize = $t;
+                let f = (t - 1) as Real;
+                // ΔI_{t−1} = (Δ(s ρ^{t−1}) + (t − 1) d² ΔI_{t−3}) / t, with ΔI₀ = Δs.
+                let i1 = ((sb * pb - sa * pa) + (f * d2) * i3) * INV[t - 1];
+                pa *= ra;
+                pb *= rb;
+                let dr = pb - pa;
+                let mac = |acc: &mut F4, c: Real, x: F4| {
+                    if c != 0.0 {
+                        *acc += c * x;
+                    }
+                };
+                mac(&mut m0, tb.m0[t], i1);
+                if terms.m1 {
+                    mac(&mut vn0, tb.vn[0][t], i1);
+                    mac(&mut ve0, tb.ve[0][t], dr);
+                }
+                if terms.g0 {
+                    mac(&mut vn1, tb.vn[1][t], i1);
+                    mac(&mut ve1, tb.ve[1][t], dr);
+                }
+                if terms.g1 {
+                    mac(&mut nn, tb.nn[t], i1);
+                    mac(&mut ne, tb.ne[t], dr);
+                    mac(&mut ee, tb.ee[t], i1);
+                }
+                i3 = i2;
+                i2 = i1;
             }
-            if terms.g0 {
-                vn1[l] += c[3] * i1[l];
-                ve1[l] += c[4] * dr;
-            }
-            if terms.g1 {
-                nn[l] += c[5] * i1[l];
-                ne[l] += c[6] * dr;
-                ee[l] += c[7] * i1[l];
-            }
-        }
-        i3 = i2;
-        i2 = i1;
+        };
     }
+    unrolled!(step);
+    // (The last step's shift is never read.)
+    let _ = (i2, i3);
+    let nn = d2 * d * nn;
+    LaneSums {
+        m0: d * m0,
+        m1: [d2 * vn0, d * ve0],
+        g0: [d2 * vn1, d * ve1],
+        g1: [nn, d2 * ne, d * ee - nn],
+    }
+}
+
+/// [`poly_f4`] over the pieces of `p`, one [`EdgeSum`] per lane.
+#[inline(always)]
+fn poly_lanes<K: Kernel, const TM: u8, const Z: usize>(p: &Lanes) -> [EdgeSum; LANES] {
+    let terms = terms_of(TM);
+    let s = poly_f4::<K, TM, Z>(
+        F4::new(p.d),
+        F4::new(p.sa),
+        F4::new(p.ra),
+        F4::new(p.sb),
+        F4::new(p.rb),
+    );
+    let mut out = [EdgeSum::default(); LANES];
+    let m0 = s.m0.to_array();
+    let a = |v: [F4; 2]| [v[0].to_array(), v[1].to_array()];
+    let (m1, g0) = (a(s.m1), a(s.g0));
+    let g1 = [s.g1[0].to_array(), s.g1[1].to_array(), s.g1[2].to_array()];
     for l in 0..LANES {
-        let a = &mut acc[p.edge[l]];
-        let (d, d2) = (d[l], d2[l]);
-        a.m0 += d * m0[l];
+        let o = &mut out[l];
+        o.m0 = m0[l];
         if terms.m1 {
-            a.m1[0] += d2 * vn0[l];
-            a.m1[1] += d * ve0[l];
+            o.m1 = [m1[0][l], m1[1][l]];
         }
         if terms.g0 {
-            a.g0[0] += d2 * vn1[l];
-            a.g0[1] += d * ve1[l];
+            o.g0 = [g0[0][l], g0[1][l]];
         }
         if terms.g1 {
-            let nn = d2 * d * nn[l];
-            a.g1[0] += nn;
-            a.g1[1] += d2 * ne[l];
-            a.g1[2] += d * ee[l] - nn;
+            o.g1 = [g1[0][l], g1[1][l], g1[2][l]];
         }
+    }
+    out
+}
+
+/// The recurrence's length and whether it starts from `ΔI₋₁` (a log), for zone `Z` and the
+/// primitives `TM`: constants of the monomorphised code.
+struct Plan<K, const TM: u8, const Z: usize>(std::marker::PhantomData<K>);
+
+impl<K: Kernel, const TM: u8, const Z: usize> Plan<K, TM, Z> {
+    const USED: [bool; 4] = {
+        let t = terms_of(TM);
+        [true, t.m1, t.g0, t.g1]
+    };
+    const STEPS: usize = {
+        let tb = &<K as FastPlan>::TABLES[Z];
+        let (mut n, mut p) = (0, 0);
+        while p < 4 {
+            if Self::USED[p] && tb.steps[p] > n {
+                n = tb.steps[p];
+            }
+            p += 1;
+        }
+        if n < WIDTH {
+            n
+        } else {
+            WIDTH
+        }
+    };
+    const LOG: bool = {
+        let tb = &<K as FastPlan>::TABLES[Z];
+        let (mut any, mut p) = (false, 0);
+        while p < 4 {
+            any |= Self::USED[p] && tb.log[p];
+            p += 1;
+        }
+        any
+    };
+}
+
+/// Expands `$m!(t)` for `t = 1 … WIDTH − 1`, in order.
+macro_rules! unrolled {
+    ($m:ident) => {
+        $m!(1);
+        $m!(2);
+        $m!(3);
+        $m!(4);
+        $m!(5);
+        $m!(6);
+        $m!(7);
+        $m!(8);
+        $m!(9);
+        $m!(10);
+        $m!(11);
+        $m!(12);
+        $m!(13);
+        $m!(14);
+        $m!(15);
+        $m!(16);
+        $m!(17);
+        $m!(18);
+        $m!(19);
+        $m!(20);
+        $m!(21);
+        $m!(22);
+        $m!(23);
+        $m!(24);
+        $m!(25);
+    };
+}
+use unrolled;
+const _: () = assert!(WIDTH == 26, "unrolled! covers t = 1 … WIDTH − 1");
+
+impl std::ops::AddAssign for EdgeSum {
+    #[inline(always)]
+    fn add_assign(&mut self, o: EdgeSum) {
+        self.m0 += o.m0;
+        for c in 0..2 {
+            self.m1[c] += o.m1[c];
+            self.g0[c] += o.g0[c];
+        }
+        for c in 0..3 {
+            self.g1[c] += o.g1[c];
+        }
+    }
+}
+
+/// Adds the polynomial parts of the first `n` lanes to their edges' sums.
+#[inline(always)]
+fn add_lanes<K: Kernel, const TM: u8>(acc: &mut [EdgeSum], zone: usize, p: &Lanes, n: usize) {
+    let sums = match zone {
+        0 => poly_lanes::<K, TM, 0>(p),
+        1 => poly_lanes::<K, TM, 1>(p),
+        2 => poly_lanes::<K, TM, 2>(p),
+        3 => poly_lanes::<K, TM, 3>(p),
+        4 => poly_lanes::<K, TM, 4>(p),
+        5 => poly_lanes::<K, TM, 5>(p),
+        6 => poly_lanes::<K, TM, 6>(p),
+        _ => poly_lanes::<K, TM, 7>(p),
+    };
+    for l in 0..n {
+        acc[p.edge[l]] += sums[l];
     }
 }
 
@@ -801,7 +936,10 @@ fn edges3<K: Kernel, const TM: u8, const PSI: bool>(
         for i in 0..3 {
             dirs[i] = edge::<K, TM, PSI, _>(i, u[i], w[i], &mut acc[i], &mut angles, &mut lanes);
         }
-        poly_lanes::<K, TM>(&mut acc, 0, &lanes);
+        let sums = poly_lanes::<K, TM, 0>(&lanes);
+        for (a, s) in acc.iter_mut().zip(sums) {
+            *a += s;
+        }
     } else {
         let mut pieces = Pieces::<MAX_PIECES>::new();
         for i in 0..3 {
@@ -816,14 +954,14 @@ fn edges3<K: Kernel, const TM: u8, const PSI: bool>(
                     lanes.set(n, pieces.edge[k], pieces.d[k], pieces.a[k], pieces.b[k]);
                     n += 1;
                     if n == LANES {
-                        poly_lanes::<K, TM>(&mut acc, zone, &lanes);
+                        add_lanes::<K, TM>(&mut acc, zone, &lanes, n);
                         lanes = EMPTY_LANES;
                         n = 0;
                     }
                 }
             }
             if n > 0 {
-                poly_lanes::<K, TM>(&mut acc, zone, &lanes);
+                add_lanes::<K, TM>(&mut acc, zone, &lanes, n);
             }
         }
     }
@@ -1045,6 +1183,9 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
             None
         };
     }
+    if <K as FastPlan>::ONE_ZONE {
+        return one_zone::fast::<K, TM>(&u, &w, area2);
+    }
     // Cheap reject: the particle beyond one edge's line by more than the support radius
     // (`σ (u × w) < −|w|`, squared, with the same margin).
     let sigma = area2.signum();
@@ -1075,12 +1216,18 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
         return None;
     }
     // The triangle's own edges, integrating Φ.
-    let mut p = edges3::<K, TM, false>(&u, &w);
+    let p = edges3::<K, TM, false>(&u, &w);
+    Some(Fast::Edges(oriented(p, area2), u, w))
+}
+
+/// The primitives of edges taken in the orientation of `area2`'s sign, for the triangle.
+#[inline(always)]
+fn oriented(mut p: Primitives<Real>, area2: Real) -> Primitives<Real> {
     if area2 < 0.0 {
         p.m0 = -p.m0;
         p.m1 = p.m1.map(|c| -c);
         p.g0 = p.g0.map(|c| -c);
         p.g1 = p.g1.map(|c| -c);
     }
-    Some(Fast::Edges(p, u, w))
+    p
 }

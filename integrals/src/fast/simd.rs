@@ -1,0 +1,196 @@
+//! [`F4`]: four `f64` lanes (`wide::f64x4`: two SSE2 registers on x86-64, one AVX register
+//! where AVX is enabled at compile time, plain lanes elsewhere). The compiler's own vectoriser
+//! turned the unrolled lane loops of the recurrence (plain arrays) back into scalar code; with
+//! explicit lanes every step is a handful of packed instructions. `wide` gives them without
+//! `unsafe` (which this workspace forbids) and without run-time feature detection.
+//!
+//! Arithmetic is the IEEE operation lane by lane (`wide` fuses nothing unless asked to with
+//! `mul_add`, which this crate does not call). [`ln4`] is fdlibm's `log` in lanes: `wide`'s own
+//! `ln` emulates 64-bit integer comparisons lane by lane on SSE2 and costs more than three
+//! calls of `std`'s.
+
+use wide::bytemuck::cast;
+use wide::u64x4;
+
+pub(super) type F4 = wide::f64x4;
+
+/// `ln x` for positive, finite, normal lanes (the fast path's ratios `(b + ρ_b)/(a + ρ_a)`):
+/// fdlibm's `e_log.c` (Sun Microsystems, 1993) in lanes, within one ulp. `x = m 2ᵏ` with
+/// `m ∈ [√½, √2)`, `f = m − 1`, `s = f/(2 + f)`, `ln m = f − s(f − R(s²))` in the form
+/// `f − (f²/2 − s(f²/2 + R))` with fdlibm's minimax `R`, and `k ln 2` in two parts.
+// (The coefficients as fdlibm and Cephes publish them.)
+#[allow(clippy::excessive_precision)]
+#[inline(always)]
+pub(super) fn ln4(x: F4) -> F4 {
+    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+    const LG: [f64; 7] = [
+        6.666_666_666_666_735_130e-1,
+        3.999_999_999_940_941_908e-1,
+        2.857_142_874_366_239_149e-1,
+        2.222_219_843_214_978_396e-1,
+        1.818_357_216_161_805_012e-1,
+        1.531_383_769_920_937_332e-1,
+        1.479_819_860_511_658_591e-1,
+    ];
+    let bits: u64x4 = cast(x);
+    // m ∈ [1, 2) from the mantissa; k from the biased exponent, converted exactly through
+    // the bits of 2⁵² + k.
+    let m: F4 =
+        cast((bits & u64x4::splat(0x000f_ffff_ffff_ffff)) | u64x4::splat(0x3ff0_0000_0000_0000));
+    let k: F4 = cast((bits >> 52) | u64x4::splat(0x4330_0000_0000_0000));
+    let k = k - F4::splat(4_503_599_627_370_496.0 + 1023.0);
+    let big = m.simd_gt(F4::splat(std::f64::consts::SQRT_2));
+    let m = big.select(m * 0.5, m);
+    let k = big.select(k + 1.0, k);
+    let f = m - 1.0;
+    let s = f / (f + 2.0);
+    let z = s * s;
+    let w = z * z;
+    let t1 = w * (LG[1] + w * (LG[3] + w * LG[5]));
+    let t2 = z * (LG[0] + w * (LG[2] + w * (LG[4] + w * LG[6])));
+    let r = t2 + t1;
+    let hfsq = 0.5 * f * f;
+    k * LN2_HI - ((hfsq - (s * (hfsq + r) + k * LN2_LO)) - f)
+}
+
+/// `atan2(y, x)` in lanes, for finite lanes that are not both zero (the chords' angles):
+/// Cephes' `atan` (S. L. Moshier) as arranged in Agner Fog's vector class library — fold into
+/// the first octant, `z = t` or `(t − 1)/(t + 1)` for `t = min/max ≥ 0.66` (plus `π/4`), a
+/// rational minimax form on `|z| ≤ 0.66`, unfold — with selects only, within two ulps of
+/// `std`'s. (`std`'s `atan2` is correctly rounded and about four times slower; `wide`'s
+/// handles infinities with 64-bit integer operations that SSE2 lacks.)
+#[allow(clippy::excessive_precision)]
+#[inline(always)]
+pub(super) fn atan2_4(y: F4, x: F4) -> F4 {
+    const P: [f64; 5] = [
+        -6.485_021_904_942_025_371_773e1,
+        -1.228_866_684_490_136_173_410e2,
+        -7.500_855_792_314_704_667_340e1,
+        -1.615_753_718_733_365_076_637e1,
+        -8.750_608_600_031_904_122_785e-1,
+    ];
+    const Q: [f64; 5] = [
+        1.945_506_571_482_613_964_425e2,
+        4.853_903_996_359_136_964_868e2,
+        4.328_810_604_912_902_668_951e2,
+        1.650_270_098_316_988_542_046e2,
+        2.485_846_490_142_306_297_962e1,
+    ];
+    // The low part of π/4 (Cephes' MOREBITS/2).
+    const MORE_BITS_O2: f64 = 6.123_233_995_736_765_886_130e-17 * 0.5;
+    let zero = F4::splat(0.0);
+    let (ax, ay) = (x.abs(), y.abs());
+    let swap = ay.simd_gt(ax);
+    let (num, den) = (swap.select(ax, ay), swap.select(ay, ax));
+    let t = num / den;
+    let mid = t.simd_ge(F4::splat(0.66));
+    let z = mid.select(t - 1.0, t) / mid.select(t + 1.0, F4::splat(1.0));
+    let zz = z * z;
+    let p = (((P[4] * zz + P[3]) * zz + P[2]) * zz + P[1]) * zz + P[0];
+    let q = ((((zz + Q[4]) * zz + Q[3]) * zz + Q[2]) * zz + Q[1]) * zz + Q[0];
+    let r = (p / q) * (z * zz) + z;
+    let r = r + mid.select(F4::splat(std::f64::consts::FRAC_PI_4 + MORE_BITS_O2), zero);
+    let r = swap.select(std::f64::consts::FRAC_PI_2 - r, r);
+    let r = x.simd_lt(zero).select(std::f64::consts::PI - r, r);
+    y.simd_lt(zero).select(-r, r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::F4;
+
+    fn lcg(s: &mut u64) -> f64 {
+        *s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*s >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn arithmetic_is_the_scalar_operations() {
+        let a = [1.5, -2.25, 3.0e300, 7.0e-310];
+        let b = [0.1, 4.0, -2.0, 3.0];
+        let (x, y) = (F4::new(a), F4::new(b));
+        let (s, p, q) = (
+            (x + y).to_array(),
+            (x * y - y).to_array(),
+            (x / y).to_array(),
+        );
+        for l in 0..4 {
+            assert_eq!(s[l].to_bits(), (a[l] + b[l]).to_bits());
+            assert_eq!(p[l].to_bits(), (a[l] * b[l] - b[l]).to_bits());
+            assert_eq!(q[l].to_bits(), (a[l] / b[l]).to_bits());
+        }
+    }
+
+    /// The fast path's logs are of ratios in (0, ∞) (`Δ ln(s + ρ)`, arguments from about
+    /// 1e-280 to 1e280): within one ulp of `std`'s (both are within about half an ulp of the
+    /// true value), and 0 at 1 exactly (the empty lanes).
+    #[test]
+    fn ln4_is_within_one_ulp_of_std() {
+        let mut s = 7;
+        let mut worst: f64 = 0.0;
+        for i in 0..200_000 {
+            let a: [f64; 4] = std::array::from_fn(|l| {
+                let u = lcg(&mut s);
+                match (i + l) % 3 {
+                    // near 1: short pieces
+                    0 => 1.0 + (u - 0.5) * 1e-3,
+                    1 => (1.0 + u) * ((lcg(&mut s) - 0.5) * 1860.0).exp2(),
+                    _ => 0.5 + 2.0 * u,
+                }
+            });
+            let l = super::ln4(F4::new(a)).to_array();
+            for k in 0..4 {
+                let want = a[k].ln();
+                let ulp = f64::EPSILON * want.abs();
+                let err = (l[k] - want).abs() / ulp.max(f64::MIN_POSITIVE);
+                worst = worst.max(err);
+                assert!(err <= 1.0, "ln {:e}: {} against {}", a[k], l[k], want);
+            }
+        }
+        assert!(worst > 0.0, "the comparison must see some rounding");
+        assert_eq!(super::ln4(F4::splat(1.0)).to_array(), [0.0; 4]);
+        // (`super::atan2_4` below.)
+        for x in [f64::MIN_POSITIVE, 1e-280, 2.0, 1e280, f64::MAX] {
+            let l = super::ln4(F4::splat(x)).to_array()[0];
+            assert!(
+                (l - x.ln()).abs() <= f64::EPSILON * x.ln().abs(),
+                "ln {x:e}"
+            );
+        }
+    }
+
+    /// Angles in every quadrant and octant, of every size (the chords' `d (b − a)` and
+    /// `d² + ab` run from about 1e-280 to 1): within two ulps of `std`'s (absolute, of the
+    /// larger of the angle and 1, since the result is added to other angles).
+    #[test]
+    fn atan2_4_is_within_two_ulps_of_std() {
+        let mut s = 11;
+        for i in 0..200_000 {
+            let mut pick = || {
+                let u = 2.0 * lcg(&mut s) - 1.0;
+                if i % 4 == 0 {
+                    u * ((lcg(&mut s) - 1.0) * 900.0).exp2()
+                } else {
+                    u
+                }
+            };
+            let y: [f64; 4] = std::array::from_fn(|_| pick());
+            let x: [f64; 4] = std::array::from_fn(|_| pick());
+            let t = super::atan2_4(F4::new(y), F4::new(x)).to_array();
+            for k in 0..4 {
+                let want = y[k].atan2(x[k]);
+                let tol = 2.0 * f64::EPSILON * want.abs().max(1.0);
+                assert!((t[k] - want).abs() <= tol, "atan2({:e}, {:e})", y[k], x[k]);
+            }
+        }
+        let axes = super::atan2_4(
+            F4::new([0.0, 1.0, 0.0, -1.0]),
+            F4::new([1.0, 0.0, -1.0, 0.0]),
+        );
+        let pi = std::f64::consts::PI;
+        assert_eq!(axes.to_array(), [0.0, pi / 2.0, pi, -pi / 2.0]);
+    }
+}
