@@ -21,7 +21,11 @@
 //! `O(1)`. Only pieces that need them call `ln` (odd powers); the angles that constant
 //! `Φ` terms need (the outside zone) are summed per zone over the whole triangle with one
 //! `atan2` ([`Angles`]). The inside pieces of a triangle run the recurrence side by side, in
-//! [`LANES`] lanes of plain arrays that the compiler vectorises ([`poly_lanes`]).
+//! [`LANES`] lanes ([`simd::F4`], [`poly_f4`]).
+//!
+//! Kernels of one piece (the Wendland functions, `poly6`) take a leaner form, [`one_zone`]:
+//! the winding number plus the chords inside the support, four sums per chord instead of
+//! eight, everything in lanes without branches.
 //!
 //! # Accuracy
 //! Absolute: the terms are `O(cₖ)` and the result is their sum, so the error is a small
@@ -434,9 +438,9 @@ fn delta_log4(d2: F4, sa: F4, ra: F4, sb: F4, rb: F4) -> F4 {
 /// The polynomial part (powers `m ≥ −1`) of the integrals over [`LANES`] pieces of zone `Z`
 /// (signed distances `d`, ends `sa`, `sb` with their `ρ`), in their edge frames.
 ///
-/// The steps are unrolled ([`unrolled!`]) and guarded by `t < steps`, a constant of the
-/// monomorphised code ([`Plan`]), like the coefficients: each kernel gets straight-line code,
-/// and a zero coefficient costs nothing.
+/// The steps ([`recurrence!`]) are guarded by `t < steps`, a constant of the monomorphised
+/// code ([`Plan`]), like the coefficients: each kernel gets straight-line code, and a zero
+/// coefficient costs nothing.
 #[inline(always)]
 fn poly_f4<K: Kernel, const TM: u8, const Z: usize>(
     d: F4,
@@ -472,52 +476,36 @@ fn poly_f4<K: Kernel, const TM: u8, const Z: usize>(
         tb.ee[0] * lg,
     );
     let (mut ve0, mut ve1, mut ne) = (z, z, z);
-    // Recurrence: `i1 = ΔI_{t−1}`, `i2 = ΔI_{t−2}`, `i3 = ΔI_{t−3}`; `dr = Δρᵗ`.
-    let (mut i3, mut i2) = (z, lg);
-    let (mut pa, mut pb) = (F4::splat(1.0), F4::splat(1.0));
-    macro_rules! step {
-        ($t:literal) => {
-            if $t < steps {
-                let t: usize = $t;
-                let f = (t - 1) as Real;
-                // ΔI_{t−1} = (Δ(s ρ^{t−1}) + (t − 1) d² ΔI_{t−3}) / t, with ΔI₀ = Δs.
-                let i1 = ((sb * pb - sa * pa) + (f * d2) * i3) * INV[t - 1];
-                pa *= ra;
-                pb *= rb;
-                let dr = pb - pa;
-                let mac = |acc: &mut F4, c: Real, x: F4| {
-                    if c != 0.0 {
-                        *acc += c * x;
-                    }
-                };
-                mac(&mut m0, tb.m0[t], i1);
-                if terms.m1 {
-                    mac(&mut vn0, tb.vn[0][t], i1);
-                    mac(&mut ve0, tb.ve[0][t], dr);
-                }
-                if terms.g0 {
-                    mac(&mut vn1, tb.vn[1][t], i1);
-                    mac(&mut ve1, tb.ve[1][t], dr);
-                }
-                if terms.g1 {
-                    mac(&mut nn, tb.nn[t], i1);
-                    mac(&mut ne, tb.ne[t], dr);
-                    mac(&mut ee, tb.ee[t], i1);
-                }
-                i3 = i2;
-                i2 = i1;
-            }
-        };
-    }
-    unrolled!(step);
-    // (The last step's shift is never read.)
-    let _ = (i2, i3);
+    recurrence!(steps, (d2, sa, ra, sb, rb, lg), |t, i1, dr| {
+        mac(&mut m0, tb.m0[t], i1);
+        if terms.m1 {
+            mac(&mut vn0, tb.vn[0][t], i1);
+            mac(&mut ve0, tb.ve[0][t], dr);
+        }
+        if terms.g0 {
+            mac(&mut vn1, tb.vn[1][t], i1);
+            mac(&mut ve1, tb.ve[1][t], dr);
+        }
+        if terms.g1 {
+            mac(&mut nn, tb.nn[t], i1);
+            mac(&mut ne, tb.ne[t], dr);
+            mac(&mut ee, tb.ee[t], i1);
+        }
+    });
     let nn = d2 * d * nn;
     LaneSums {
         m0: d * m0,
         m1: [d2 * vn0, d * ve0],
         g0: [d2 * vn1, d * ve1],
         g1: [nn, d2 * ne, d * ee - nn],
+    }
+}
+
+/// `acc += c x`; nothing for a zero coefficient (a constant of the unrolled code).
+#[inline(always)]
+fn mac(acc: &mut F4, c: Real, x: F4) {
+    if c != 0.0 {
+        *acc += c * x;
     }
 }
 
@@ -588,37 +576,48 @@ impl<K: Kernel, const TM: u8, const Z: usize> Plan<K, TM, Z> {
     };
 }
 
-/// Expands `$m!(t)` for `t = 1 … WIDTH − 1`, in order.
+/// The recurrence on the differences over four pieces: runs `$body` with `$t`, `$i1 =
+/// ΔI_{t−1}` and `$dr = Δρᵗ` for `t = 1 … steps − 1`, starting from `$lg = ΔI₋₁`:
+/// `ΔI_{t−1} = (Δ(s ρ^{t−1}) + (t − 1) d² ΔI_{t−3}) / t`, with `ΔI₀ = Δs`. Unrolled, with `t`
+/// a constant in each copy: with `steps` and the coefficients the body reads constants too,
+/// each kernel gets straight-line code. (A macro, not a function taking a closure: the
+/// closure's 25 calls were not all inlined, which cost a quarter more instructions.)
+macro_rules! recurrence {
+    ($steps:expr, ($d2:expr, $sa:expr, $ra:expr, $sb:expr, $rb:expr, $lg:expr),
+     |$t:ident, $i1:ident, $dr:ident| $body:block) => {{
+        let (d2, sa, ra, sb, rb) = ($d2, $sa, $ra, $sb, $rb);
+        let (mut i3, mut i2) = (F4::splat(0.0), $lg);
+        let (mut pa, mut pb) = (F4::splat(1.0), F4::splat(1.0));
+        $crate::fast::unrolled!($t => {
+            if $t < $steps {
+                let $i1 = ((sb * pb - sa * pa) + (($t - 1) as Real * d2) * i3) * INV[$t - 1];
+                pa *= ra;
+                pb *= rb;
+                let $dr = pb - pa;
+                $body
+                i3 = i2;
+                i2 = $i1;
+            }
+        });
+        // (The last step's shift is never read.)
+        let _ = (i2, i3);
+    }};
+}
+use recurrence;
+
+/// Runs `$body` with `$t = 1 … WIDTH − 1`, in order, each copy with its own constant `$t`.
 macro_rules! unrolled {
-    ($m:ident) => {
-        $m!(1);
-        $m!(2);
-        $m!(3);
-        $m!(4);
-        $m!(5);
-        $m!(6);
-        $m!(7);
-        $m!(8);
-        $m!(9);
-        $m!(10);
-        $m!(11);
-        $m!(12);
-        $m!(13);
-        $m!(14);
-        $m!(15);
-        $m!(16);
-        $m!(17);
-        $m!(18);
-        $m!(19);
-        $m!(20);
-        $m!(21);
-        $m!(22);
-        $m!(23);
-        $m!(24);
-        $m!(25);
+    ($t:ident => $body:block) => {
+        $crate::fast::unrolled!(@ $t $body; 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25)
+    };
+    (@ $t:ident $body:block; $($n:literal)*) => {
+        $({
+            let $t: usize = $n;
+            $body
+        })*
     };
 }
-use unrolled;
+pub(crate) use unrolled;
 const _: () = assert!(WIDTH == 26, "unrolled! covers t = 1 … WIDTH − 1");
 
 impl std::ops::AddAssign for EdgeSum {

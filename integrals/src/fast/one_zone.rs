@@ -3,49 +3,174 @@
 //! the support circle.
 //!
 //! # Formula
-//! With `Ψ = Φ − Φ_outside` a triangle's primitives are its winding number `n` (0 or ±1)
-//! times those of the whole support disc, plus the edge integrals of `Ψ` ([`super::region`]
-//! does the same for a mesh). `Ψ` vanishes outside the support, so edge `i` (signed distance
-//! `d`, abscissae `[s₀, s₁]` in its frame) contributes only its chord inside the unit circle,
+//! On edge `i` (signed distance `d`, abscissae `[s₀, s₁]`, direction `e`, outward normal `ν`,
+//! `u = d ν + s e`, `ρ = |u|`) only the chord inside the unit circle contributes,
 //! ```text
 //! [a, b] = [s₀, s₁] ∩ [−t, t],   t = √(1 − d²),   ρ = 1 at a clipped end,
 //! ```
-//! empty when `|d| ≥ 1` or the edge misses the circle. Inside, `Ψ` is the polynomial part of
-//! [`super::poly_lanes`] plus the outside zone's constants taken off: `−c₀ Δθ` (`M0`, and
-//! `G1`'s isotropic part; one `atan2` per triangle, [`super::Angles`]) and `−c₀` times the
-//! `s/ρ`, `d/ρ` and `d s/ρ²`, `d²/ρ²` terms of [`super::low_piece`] (`M1`, `G0`, `G1`).
+//! empty when `|d| ≥ 1` or the edge misses the circle, because every integrand below vanishes
+//! outside the support. With `F(ρ) = ∫₀^ρ r w(r) dr = Σₖ cₖ ρᵏ` (`= ρ² Φ_M0`, so
+//! [`Kernel::PHI_POLY`]'s first row) and `Iₘ = ∫ ρᵐ ds` over the chord:
+//! ```text
+//! M0 = n + Σ d Σₖ cₖ ΔI_{k−2} − F(1) Θ     Ψ = Φ − Φ_outside: winding number n (0, ±1),
+//!                                          Θ the chords' angles (DESIGN.md §2)
+//! M1 = ∫ u w     = Σ ν ∫ (F − F(1)) ds       u w = ∇F(|u|), and ∮ ν ds = 0
+//! G0 = −∫ ∇w     = −Σ ν ∫ w ds               divergence theorem, w = 0 outside
+//! G1 = −∫ u⊗∇w   = M0 I − Σ (d ν⊗ν ∫ w ds + e⊗ν ∫ s w ds),   ∫ s w ds = ΔF
+//! ∫ w ds = Σₖ k cₖ ΔI_{k−2}
+//! ```
+//! (`e⊗ν` symmetrised: the sum is symmetric). So the full set needs four sums per chord, all
+//! from one recurrence on `ΔIₘ` (that of [`super::poly_f4`]), and one `atan2`-like angle per
+//! chord for `M0`; the per-edge Φ form needs eight and the constants of the outside zone.
 //!
 //! Random triangles cross the circle in every way, so everything is done in four lanes with
 //! selects, not branches: edge `i` in lane `i` (lane 3 is a dummy edge far away), from the
-//! clipping through the recurrence ([`super::poly_f4`]) and the logs ([`super::simd::ln4`]) to
-//! the rotation into the plane's frame, the chords' angles included ([`super::simd::atan2_4`]).
+//! clipping through the recurrence and the logs ([`super::simd::ln4`]) and angles
+//! ([`super::simd::atan2_4`]) to the rotation into the plane's frame.
 //!
 //! # References
 //! R. Winchenbach, A. Kolb, N. Thuerey, "Fully Analytic Higher-Order Boundary Integrals for
-//! Two-Dimensional SPH", §IV (edge reduction), eqs. 27–33; the closed-region form of
-//! DESIGN.md §2 (winding number plus the edges inside the support).
+//! Two-Dimensional SPH", §IV (edge reduction), eqs. 27–33, for `M0`; `M1`, `G0`, `G1` by the
+//! divergence theorem on `∇F`, `∇w` and `∇(u w)` (DESIGN.md §1 definitions).
 
 use super::simd::atan2_4;
-use super::{oriented, poly_f4, terms_of, Fast, FastPlan, F4};
+use super::{delta_log4, mac, oriented, recurrence, terms_of, Fast, FastPlan, F4, INV, WIDTH};
 use crate::edge::{Primitives, V2};
 use crate::kernel::Kernel;
 use crate::math::Real;
 use crate::{sliver, small_element};
 
-/// Whether the one-zone form applies to `K`: one zone inside the support, and `Ψ` without the
-/// linear and quadratic negative powers that would need an angle per chord (true of every
-/// kernel whose `W` has no linear term in `r`, e.g. all built-in ones of one piece).
+/// Whether the one-zone form applies to `K`: one zone inside the support, and `w`
+/// continuous at the support radius (`w(1) = Σ k cₖ = 0`, to rounding: the boundary forms of
+/// `G0` and `G1` would otherwise miss the jump).
 pub(super) const fn applies<K: Kernel>() -> bool {
     if K::BREAKPOINTS.len() != 1 || !<K as FastPlan>::SUPPORTED {
         return false;
     }
-    let low = &<K as FastPlan>::PSI_TABLES[0].low;
-    low[1][1] == 0.0
-        && low[1][2] == 0.0
-        && low[2][1] == 0.0
-        && low[2][2] == 0.0
-        && low[3][1] == 0.0
-        && low[3][2] == 0.0
+    let c = K::PHI_POLY[0][0];
+    let (mut w1, mut scale) = (0.0, 0.0);
+    let mut k = 0;
+    while k < c.len() {
+        let t = k as Real * c[k];
+        w1 += t;
+        scale += if t < 0.0 { -t } else { t };
+        k += 1;
+    }
+    let w1 = if w1 < 0.0 { -w1 } else { w1 };
+    w1 <= 1e-12 * scale
+}
+
+/// The chords' sums: `m0 = d Σ cₖ ΔI_{k−2}` (`M0`'s polynomial part), `m1 = Σ cₖ ΔIₖ − F(1) Δs`
+/// (`∫ (F − F(1)) ds`, along `ν` for `M1`), `w = Σ k cₖ ΔI_{k−2}` (`∫ W ds`, for `G0`, `G1`)
+/// and `f = Σ cₖ Δρᵏ` (`ΔF = ∫ s W ds`, for `G1`), with `cₖ` the coefficients of
+/// `F(ρ) = ∫₀^ρ r W(r) dr = ρ² Φ_M0(ρ)`.
+#[derive(Clone, Copy)]
+struct ChordSums {
+    m0: F4,
+    m1: F4,
+    w: F4,
+    f: F4,
+}
+
+/// The coefficients of `F` and the recurrence's plan for the primitives `TM`.
+struct Chord<K, const TM: u8>(std::marker::PhantomData<K>);
+
+impl<K: Kernel, const TM: u8> Chord<K, TM> {
+    /// `cₖ`, zero beyond the degree.
+    const C: [Real; WIDTH + 2] = {
+        let mut c = [0.0; WIDTH + 2];
+        if !K::PHI_POLY.is_empty() {
+            let z = K::PHI_POLY[0][0];
+            let mut k = 0;
+            while k < z.len() && k < WIDTH + 2 {
+                c[k] = z[k];
+                k += 1;
+            }
+        }
+        c
+    };
+    const DEG: usize = {
+        let mut n = 0;
+        let mut k = 0;
+        while k < WIDTH + 2 {
+            if Self::C[k] != 0.0 {
+                n = k;
+            }
+            k += 1;
+        }
+        n
+    };
+    /// Steps `t` (the loop holds `ΔI_{t−1}` and `Δρᵗ`): `m0`, `w` to `ΔI_{DEG−2}`, `f` to
+    /// `Δρ^DEG`, `m1` to `ΔI_DEG`.
+    const STEPS: usize = {
+        let t = terms_of(TM);
+        let n = if t.m1 {
+            Self::DEG + 2
+        } else if t.g1 {
+            Self::DEG + 1
+        } else {
+            Self::DEG
+        };
+        if n < WIDTH {
+            n
+        } else {
+            WIDTH
+        }
+    };
+    /// Whether an odd power appears (the chain from `ΔI₋₁`).
+    const LOG: bool = {
+        let mut any = false;
+        let mut k = 1;
+        while k < WIDTH + 2 {
+            any |= Self::C[k] != 0.0;
+            k += 2;
+        }
+        any
+    };
+}
+
+/// [`ChordSums`] over four chords by the recurrence of [`super::poly_f4`].
+#[inline(always)]
+fn chord_sums<K: Kernel, const TM: u8>(d: F4, sa: F4, ra: F4, sb: F4, rb: F4) -> ChordSums {
+    let terms = terms_of(TM);
+    let c = &Chord::<K, TM>::C;
+    let steps = Chord::<K, TM>::STEPS;
+    let (g0, g1) = (terms.g0 || terms.g1, terms.g1);
+    let z = F4::splat(0.0);
+    let d2 = d * d;
+    let lg = if Chord::<K, TM>::LOG {
+        delta_log4(d2, sa, ra, sb, rb)
+    } else {
+        z
+    };
+    // t = 0: ΔI₋₁ (`c₋₁ = 0` for m1).
+    let (mut m0, mut m1, mut w, mut f) = (c[1] * lg, z, c[1] * lg, z);
+    recurrence!(steps, (d2, sa, ra, sb, rb, lg), |t, i1, dr| {
+        mac(&mut m0, c[t + 1], i1);
+        if terms.m1 {
+            mac(
+                &mut m1,
+                if t == 1 {
+                    c[0] - K::PHI_ONE[0]
+                } else {
+                    c[t - 1]
+                },
+                i1,
+            );
+        }
+        if g0 {
+            mac(&mut w, (t + 1) as Real * c[t + 1], i1);
+        }
+        if g1 {
+            mac(&mut f, c[t], dr);
+        }
+    });
+    ChordSums {
+        m0: d * m0,
+        m1,
+        w,
+        f,
+    }
 }
 
 /// `min` and `max` as one comparison each (no NaN reaches them).
@@ -156,67 +281,54 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
         live.select(a, zero),
         live.select(b, zero),
     );
-    let mut s = poly_f4::<K, TM, 0>(d, a, ra, b, rb);
-    // The outside constants taken off inside (`super::low_piece`'s c₀ terms).
-    let low = &<K as FastPlan>::PSI_TABLES[0].low;
-    let (ira, irb) = (one / ra, one / rb);
-    if terms.m1 || terms.g0 {
-        let sr = b * irb - a * ira;
-        let dr = d * (ira - irb);
-        if terms.m1 {
-            s.m1[0] += low[1][0] * sr;
-            s.m1[1] += low[1][0] * dr;
-        }
-        if terms.g0 {
-            s.g0[0] += low[2][0] * sr;
-            s.g0[1] += low[2][0] * dr;
-        }
-    }
-    if terms.g1 {
-        let g = 0.5 * low[3][0];
-        let (ia2, ib2) = (ira * ira, irb * irb);
-        let q = g * d * (b * ib2 - a * ia2);
-        s.g1[0] += q;
-        s.g1[1] += g * (d * d) * (ia2 - ib2);
-        s.g1[2] -= q;
-    }
+    let c = chord_sums::<K, TM>(d, a, ra, b, rb);
     // The chords' angles `Δθ = arg(d² + a b + i d (b − a))` (each within (−π, π)).
     let theta = atan2_4(d * (b - a), live.select(d * d + a * b, one)).reduce_add();
-    // Into the plane's frame: e = w/|w|, ν = (e_y, −e_x).
-    let (ex, ey) = (vx * il, vy * il);
+    // M0: Ψ's constant `−Φ(1)` times the chords' angles, plus the winding number σ times the
+    // whole disc (`M0 = 1`), in the edges' orientation.
+    let mut m0 = c.m0.reduce_add() - K::PHI_ONE[0] * theta;
+    if cross_in {
+        m0 += sigma;
+    }
     let mut out = Primitives {
-        m0: s.m0.reduce_add() + low[0][0] * theta,
+        m0,
         m1: [0.0; 2],
         g0: [0.0; 2],
         g1: [0.0; 3],
     };
-    let rotate = |v: [F4; 2]| {
-        [
-            (ey * v[0] + ex * v[1]).reduce_add(),
-            (ey * v[1] - ex * v[0]).reduce_add(),
-        ]
-    };
+    // Into the plane's frame: e = w/|w|, ν = (e_y, −e_x).
+    let (ex, ey) = (vx * il, vy * il);
     if terms.m1 {
-        out.m1 = rotate(s.m1);
+        out.m1 = [(ey * c.m1).reduce_add(), -(ex * c.m1).reduce_add()];
     }
     if terms.g0 {
-        out.g0 = rotate(s.g0);
+        out.g0 = [-(ey * c.w).reduce_add(), (ex * c.w).reduce_add()];
     }
     if terms.g1 {
-        let [nn, ne, ee] = s.g1;
-        let iso = 0.5 * low[3][0] * theta;
+        // −Σ (d A ν⊗ν + ΔF e⊗ν) + M0 I, with e⊗ν symmetrised (the sum is symmetric).
+        let da = d * c.w;
+        let fe = c.f * ex;
         out.g1 = [
-            (nn * ey * ey + 2.0 * ne * ey * ex + ee * ex * ex).reduce_add() + iso,
-            (-(nn * ey * ex) + ne * (ey * ey - ex * ex) + ee * ex * ey).reduce_add(),
-            (nn * ex * ex - 2.0 * ne * ex * ey + ee * ey * ey).reduce_add() + iso,
+            out.m0 - (da * ey * ey + fe * ey).reduce_add(),
+            (da * ey * ex - 0.5 * c.f * (ey * ey - ex * ex)).reduce_add(),
+            out.m0 - (da * ex * ex - fe * ey).reduce_add(),
         ];
     }
-    if cross_in {
-        // Winding number σ: the whole disc, in the edges' orientation.
-        let disc = Primitives::<Real>::full_support::<K>();
-        out.m0 += sigma * disc.m0;
-        out.g1[0] += sigma * disc.g1[0];
-        out.g1[2] += sigma * disc.g1[2];
-    }
     Some(Fast::Edges(oriented(out, area2), *u, *w))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::kernels::{Cubic, Poly6, Quintic, Wendland2, Wendland4, Wendland6};
+
+    /// The kernels of one piece take this path; the B-splines (several zones) do not.
+    #[test]
+    fn serves_the_kernels_of_one_piece() {
+        assert!(super::applies::<Wendland2>());
+        assert!(super::applies::<Wendland4>());
+        assert!(super::applies::<Wendland6>());
+        assert!(super::applies::<Poly6>());
+        assert!(!super::applies::<Cubic>());
+        assert!(!super::applies::<Quintic>());
+    }
 }
