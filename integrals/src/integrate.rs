@@ -62,9 +62,16 @@ impl TriangleIntegrals {
         TriangleIntegrals { v, g, m0, g0 }
     }
 
+    /// Whether every component is finite. (Any NaN or infinity makes the sum non-finite; a sum
+    /// that overflows from finite components says "no" too, which only sends the pair down the
+    /// general path.)
+    #[inline]
     fn is_finite(&self) -> bool {
-        let finite = |g: &Vector| g.x.is_finite() && g.y.is_finite();
-        self.v.iter().all(|v| v.is_finite()) && self.g.iter().all(finite) && finite(&self.g0)
+        let g = self
+            .g
+            .iter()
+            .fold(self.g0.x + self.g0.y, |s, g| s + (g.x + g.y));
+        (self.v[0] + self.v[1] + self.v[2] + g).is_finite()
     }
 
     #[inline]

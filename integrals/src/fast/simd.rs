@@ -56,7 +56,8 @@ pub(super) fn ln4(x: F4) -> F4 {
 
 /// `atan2(y, x)` in lanes, for finite lanes that are not both zero (the chords' angles):
 /// Cephes' `atan` (S. L. Moshier) as arranged in Agner Fog's vector class library — fold into
-/// the first octant, `z = t` or `(t − 1)/(t + 1)` for `t = min/max ≥ 0.66` (plus `π/4`), a
+/// the first octant, `z = t` or `(t − 1)/(t + 1)` for `t = min/max ≥ 0.66` (plus `π/4`; one
+/// division either way), a
 /// rational minimax form on `|z| ≤ 0.66`, unfold — with selects only, within two ulps of
 /// `std`'s. (`std`'s `atan2` is correctly rounded and about four times slower; `wide`'s
 /// handles infinities with 64-bit integer operations that SSE2 lacks.)
@@ -83,9 +84,9 @@ pub(super) fn atan2_4(y: F4, x: F4) -> F4 {
     let (ax, ay) = (x.abs(), y.abs());
     let swap = ay.simd_gt(ax);
     let (num, den) = (swap.select(ax, ay), swap.select(ay, ax));
-    let t = num / den;
-    let mid = t.simd_ge(F4::splat(0.66));
-    let z = mid.select(t - 1.0, t) / mid.select(t + 1.0, F4::splat(1.0));
+    // t = num/den ∈ [0, 1]; z = t, or (t − 1)/(t + 1) from t ≥ 0.66, with one division.
+    let mid = num.simd_ge(F4::splat(0.66) * den);
+    let z = mid.select(num - den, num) / mid.select(num + den, den);
     let zz = z * z;
     let p = (((P[4] * zz + P[3]) * zz + P[2]) * zz + P[1]) * zz + P[0];
     let q = ((((zz + Q[4]) * zz + Q[3]) * zz + Q[2]) * zz + Q[1]) * zz + Q[0];
