@@ -321,12 +321,7 @@ impl Angles {
     /// Adds `Δθ = atan(b/d) − atan(a/d)`.
     #[inline(always)]
     fn add(&mut self, zone: usize, d: Real, a: End, b: End) {
-        self.add_cs(zone, d * d + a.s * b.s, d * (b.s - a.s));
-    }
-
-    /// Adds the angle of `c + i s` (`= ρ_a ρ_b e^{iΔθ}`, `|Δθ| < π`); `1 + 0i` adds nothing.
-    #[inline(always)]
-    fn add_cs(&mut self, zone: usize, c: Real, s: Real) {
+        let (c, s) = (d * d + a.s * b.s, d * (b.s - a.s));
         let (re, im) = (self.re[zone], self.im[zone]);
         let (mut nre, mut nim) = (re * c - im * s, re * s + im * c);
         // The lower half-plane is `im < 0` or `im = −0` (where atan2 gives −π).
