@@ -264,8 +264,8 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
         return None;
     }
     // The chords.
-    let ad = d.abs();
-    let t = ((one - ad) * (one + ad)).fast_max(zero).sqrt();
+    // t = √(1 − d²) = √(|w|² − (u × w)²)/|w|: the square root does not wait for 1/|w|.
+    let t = (l2 - cr * cr).fast_max(zero).sqrt() * il;
     let a = s0.fast_max(-t).fast_min(t);
     let b = s1.fast_max(-t).fast_min(t);
     let live = b.simd_gt(a);
