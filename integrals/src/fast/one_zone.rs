@@ -213,7 +213,10 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
     let qx = F4::new([u[1][0], u[2][0], u[0][0], 1.0]);
     let qy = F4::new([u[1][1], u[2][1], u[0][1], 2.0]);
     let (ra2, rb2) = (px * px + py * py, qx * qx + qy * qy);
-    let (r, rb) = (ra2.sqrt(), rb2.sqrt());
+    // |u| once per vertex: the far ends are the near ends' lanes rotated.
+    let r = ra2.sqrt();
+    let rs = r.to_array();
+    let rb = F4::new([rs[1], rs[2], rs[0], 2.0]);
     let l2 = vx * vx + vy * vy;
     let len = l2.sqrt();
     let il = F4::splat(1.0) / len;
