@@ -192,7 +192,7 @@ pub enum Precision {
     Exact,
     /// Plain `f64` (`crate::fast`: one recurrence per edge piece on the monomial
     /// coefficients of `Φ`, in SIMD lanes; for kernels of one piece only the chords inside
-    /// the support), about 100× faster. Absolute error within a small multiple of
+    /// the support), 50–200× faster. Absolute error within a small multiple of
     /// [`fast_error_scale`](crate::fast_error_scale) (from 1.5e-15 for `poly6` to 2.6e-12 for
     /// `wendland6`; more for the barycentric weights of thin triangles); small elements and slivers still
     /// take the double-double direct forms. Enough for a simulation, not for a reference.
@@ -361,13 +361,13 @@ fn value_and_gradient_inner<K: Kernel>(
                     gradient: Vector::zeros(),
                 })
             }
-            Some(Fast::Edges(p, _, _)) => {
+            Some(Fast::Edges(p, _, _)) if (p.m0 + p.g0[0] + p.g0[1]).is_finite() => {
                 return Ok(ValueGradient {
                     value: p.m0,
                     gradient: Vector::new(p.g0[0], p.g0[1]) / h,
                 })
             }
-            None => {}
+            _ => {}
         }
     }
     let n = normalize(tri, x, h)?;

@@ -125,6 +125,31 @@ fn fast_agrees_with_double_double_next_to_vertices_and_edges() {
     assert_agrees(0xFA57_0003, near_vertex_or_edge);
 }
 
+/// The particle exactly on an edge's line (inside the segment, beyond its ends, or on a
+/// vertex), where the kernels of one piece hand the triangle to the `Φ` form, and exactly on
+/// a vertex.
+#[test]
+fn fast_agrees_with_double_double_on_edge_lines_and_vertices() {
+    let tri = [[-0.5, -0.25], [0.5, -0.25], [0.125, 0.625]];
+    let mut configs = Vec::new();
+    for x in [
+        [0.0, -0.25],
+        [0.375, -0.25],
+        [0.75, -0.25],
+        [-0.5, -0.25],
+        [0.125, 0.625],
+        [-0.1875, 0.1875],
+    ] {
+        for h in [0.25, 0.5, 1.0, 2.0] {
+            configs.push(Config { x, h, tri });
+        }
+    }
+    for k in BuiltIn::ALL {
+        let (ratio, c) = worst_ratio(k, &configs);
+        assert!(ratio <= 1.0, "{k:?}: {ratio:.2} × tolerance at {c:?}");
+    }
+}
+
 /// Small elements and slivers leave the fast path for the double-double direct forms: their
 /// answers (far below the fast path's absolute error) stay right to their own size.
 #[test]

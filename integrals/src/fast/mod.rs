@@ -231,8 +231,9 @@ const fn error_scale(poly: &[[&[Real]; 4]]) -> Real {
 
 /// The absolute error scale of [`Precision::Fast`](crate::Precision::Fast) for kernel `K`:
 /// `ε · Σₖ |cₖ|`, the largest sum of the magnitudes of the monomial coefficients of the radial
-/// antiderivatives `Φ` (the terms the fast path adds up). `M0` and `h·G0` are within a small
-/// multiple of it (measured: at most 1.5×); the barycentric weights `Vᵢ`, `h·Gᵢ` within the same
+/// antiderivatives `Φ` (the terms the fast path adds up; for the kernels of one piece also
+/// `k cₖ`, and the `O(1)` winding number and chord angles). `M0` and `h·G0` are within a small
+/// multiple of it (tested: 4×); the barycentric weights `Vᵢ`, `h·Gᵢ` within the same
 /// times `max(1, (1 + r)/η)`, with `r` the largest vertex distance from the particle and `η`
 /// the smallest height of the triangle, in units of `h` (they are `αᵢ M0 + βᵢ·M1` with
 /// `|αᵢ| ≲ r/η` and `|βᵢ| ≤ 1/η`). A triangle reaching `r h` from the particle adds about
@@ -399,8 +400,7 @@ impl Lanes {
     }
 }
 
-/// Pieces evaluated side by side (the loop bodies are plain arrays, which the compiler turns
-/// into SIMD operations).
+/// Pieces evaluated side by side (in [`F4`] lanes).
 const LANES: usize = 4;
 
 /// Inside pieces of one triangle: each edge crosses each of at most `ZONES − 1` circles at

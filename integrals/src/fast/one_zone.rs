@@ -9,8 +9,8 @@
 //! [a, b] = [s₀, s₁] ∩ [−t, t],   t = √(1 − d²),   ρ = 1 at a clipped end,
 //! ```
 //! empty when `|d| ≥ 1` or the edge misses the circle, because every integrand below vanishes
-//! outside the support. With `F(ρ) = ∫₀^ρ r w(r) dr = Σₖ cₖ ρᵏ` (`= ρ² Φ_M0`, so
-//! [`Kernel::PHI_POLY`]'s first row) and `Iₘ = ∫ ρᵐ ds` over the chord:
+//! outside the support. With `F(ρ) = ∫₀^ρ r w(r) dr = Σₖ cₖ ρᵏ` (the `M0` row of
+//! [`Kernel::PHI_POLY`]) and `Iₘ = ∫ ρᵐ ds` over the chord:
 //! ```text
 //! M0 = n + Σ d Σₖ cₖ ΔI_{k−2} − F(1) Θ     Ψ = Φ − Φ_outside: winding number n (0, ±1),
 //!                                          Θ the chords' angles (DESIGN.md §2)
@@ -63,7 +63,7 @@ pub(super) const fn applies<K: Kernel>() -> bool {
 /// The chords' sums: `m0 = d Σ cₖ ΔI_{k−2}` (`M0`'s polynomial part), `m1 = Σ cₖ ΔIₖ − F(1) Δs`
 /// (`∫ (F − F(1)) ds`, along `ν` for `M1`), `w = Σ k cₖ ΔI_{k−2}` (`∫ W ds`, for `G0`, `G1`)
 /// and `f = Σ cₖ Δρᵏ` (`ΔF = ∫ s W ds`, for `G1`), with `cₖ` the coefficients of
-/// `F(ρ) = ∫₀^ρ r W(r) dr = ρ² Φ_M0(ρ)`.
+/// `F(ρ) = ∫₀^ρ r w(r) dr` (`M0`'s row of [`Kernel::PHI_POLY`]).
 #[derive(Clone, Copy)]
 struct ChordSums {
     m0: F4,
@@ -218,6 +218,10 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
     let rs = r.to_array();
     let rb = F4::new([rs[1], rs[2], rs[0], 2.0]);
     let l2 = vx * vx + vy * vy;
+    if l2.simd_gt(F4::splat(0.0)).to_bitmask() != 15 {
+        // An edge whose squared length underflows: the general path (exact predicates).
+        return None;
+    }
     let len = l2.sqrt();
     let il = F4::splat(1.0) / len;
     // `Ψ` has `1/ρ²` terms inside the support, so the chords' ends must be consistent with
@@ -284,14 +288,21 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
         live.select(a, zero),
         live.select(b, zero),
     );
+    // Whether the triangle lies inside the support (every edge a whole chord).
+    let whole = (live & a.simd_eq(s0) & b.simd_eq(s1)).to_bitmask() & 7 == 7;
     let c = chord_sums::<K, TM>(d, a, ra, b, rb);
-    // The chords' angles `Δθ = arg(d² + a b + i d (b − a))` (each within (−π, π)).
-    let theta = atan2_4(d * (b - a), live.select(d * d + a * b, one)).reduce_add();
-    // M0: Ψ's constant `−Φ(1)` times the chords' angles, plus the winding number σ times the
-    // whole disc (`M0 = 1`), in the edges' orientation.
-    let mut m0 = c.m0.reduce_add() - K::PHI_ONE[0] * theta;
-    if cross_in {
-        m0 += sigma;
+    // M0: Ψ's constant `−F(1)` times the chords' angles, plus the winding number σ times the
+    // whole disc (`M0 = 1`), in the edges' orientation. For a triangle inside the support
+    // the angles are the whole turn `2πn` and `2π F(1) = 1`: the two cancel exactly, and are
+    // left out (so that small triangles around the particle keep their relative accuracy).
+    let mut m0 = c.m0.reduce_add();
+    if !whole {
+        // The chords' angles `Δθ = arg(d² + a b + i d (b − a))` (each within (−π, π)).
+        let theta = atan2_4(d * (b - a), live.select(d * d + a * b, one)).reduce_add();
+        m0 -= K::PHI_ONE[0] * theta;
+        if cross_in {
+            m0 += sigma;
+        }
     }
     let mut out = Primitives {
         m0,

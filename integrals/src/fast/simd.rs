@@ -58,8 +58,8 @@ pub(super) fn ln4(x: F4) -> F4 {
 /// Cephes' `atan` (S. L. Moshier) as arranged in Agner Fog's vector class library — fold into
 /// the first octant, `z = t` or `(t − 1)/(t + 1)` for `t = min/max ≥ 0.66` (plus `π/4`; one
 /// division either way), a
-/// rational minimax form on `|z| ≤ 0.66`, unfold — with selects only, within two ulps of
-/// `std`'s. (`std`'s `atan2` is correctly rounded and about four times slower; `wide`'s
+/// rational minimax form on `|z| ≤ 0.66`, unfold — with selects only, within `2ε max(1, |θ|)`
+/// of `std`'s. (`std`'s `atan2` is correctly rounded and about four times slower; `wide`'s
 /// handles infinities with 64-bit integer operations that SSE2 lacks.)
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
@@ -91,7 +91,9 @@ pub(super) fn atan2_4(y: F4, x: F4) -> F4 {
     let p = (((P[4] * zz + P[3]) * zz + P[2]) * zz + P[1]) * zz + P[0];
     let q = ((((zz + Q[4]) * zz + Q[3]) * zz + Q[2]) * zz + Q[1]) * zz + Q[0];
     let r = (p / q) * (z * zz) + z;
-    let r = r + mid.select(F4::splat(std::f64::consts::FRAC_PI_4 + MORE_BITS_O2), zero);
+    // (The low part first: added to π/4 it would round away.)
+    let r = (r + mid.select(F4::splat(MORE_BITS_O2), zero))
+        + mid.select(F4::splat(std::f64::consts::FRAC_PI_4), zero);
     let r = swap.select(std::f64::consts::FRAC_PI_2 - r, r);
     let r = x.simd_lt(zero).select(std::f64::consts::PI - r, r);
     y.simd_lt(zero).select(-r, r)
@@ -125,8 +127,8 @@ mod tests {
         }
     }
 
-    /// The fast path's logs are of ratios in (0, ∞) (`Δ ln(s + ρ)`, arguments from about
-    /// 1e-280 to 1e280): within one ulp of `std`'s (both are within about half an ulp of the
+    /// The fast path's logs are of ratios `≥ 1` (`Δ ln(s + ρ)`, up to about 1e280; tested
+    /// over a wider range): within one ulp of `std`'s (both are within about half an ulp of the
     /// true value), and 0 at 1 exactly (the empty lanes).
     #[test]
     fn ln4_is_within_one_ulp_of_std() {
