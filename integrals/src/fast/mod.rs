@@ -824,9 +824,7 @@ fn edge<K: Kernel, const TM: u8, const PSI: bool, S: Sink>(
     // d = (p × w)/|w|: far from the particle (|p| > 2) the cross product is a difference of
     // large products, and rounding them would cost ε|p| absolute; take them exactly there.
     let cross = if p[0].abs().max(p[1].abs()) > 2.0 {
-        let (x, ex) = crate::dd::two_prod(p[0], w[1]);
-        let (y, ey) = crate::dd::two_prod(p[1], w[0]);
-        (x - y) + (ex - ey)
+        cross_exact(p, w)
     } else {
         p[0] * w[1] - p[1] * w[0]
     };
@@ -1079,14 +1077,54 @@ pub(crate) enum Fast {
 /// The margin of the support-square rejects, far above the rounding of `(v − x)/h`.
 pub(crate) const REJECT_MARGIN: Real = 1.0 + 1e-9;
 
+/// `min` and `max` as one comparison each (`f64::min` and `max` also handle NaN, which costs
+/// instructions; callers decide NaN input first).
+#[inline(always)]
+fn lo(a: Real, b: Real) -> Real {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline(always)]
+fn hi(a: Real, b: Real) -> Real {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+/// `p × w` as the exact difference of the two rounded products (their errors by `two_prod`
+/// included): far from the particle the cross product is a difference of large products,
+/// and rounding them would cost `ε |p| |w|` absolute.
+#[inline(always)]
+fn cross_exact(p: V2<Real>, w: V2<Real>) -> Real {
+    let (x, ex) = crate::dd::two_prod(p[0], w[1]);
+    let (y, ey) = crate::dd::two_prod(p[1], w[0]);
+    (x - y) + (ex - ey)
+}
+
+/// Small elements and slivers: answers far below the absolute accuracy of the closed forms in
+/// `f64`; the general path has locally accurate direct forms for them (the tests are those of
+/// `small_element` and `sliver`, squared, with a margin). `l2_max` is the largest squared edge
+/// length, `r2_min` the squared distance from the particle to the triangle's edges, `area2` the
+/// doubled area.
+#[inline(always)]
+fn needs_direct_forms(l2_max: Real, r2_min: Real, area2: Real) -> bool {
+    let small = small_element::SMALL_ELEMENT;
+    let thin = 2.0 * sliver::THIN;
+    l2_max <= small * small * r2_min || area2 * area2 <= thin * thin * l2_max * l2_max.min(1.0)
+}
+
 /// Whether the box of the points `(dx[i], dy[i])` lies beyond the square `[−m, m]²` (a side
 /// of it beyond one of the square's). Branch-free (which way a random triangle falls is not
 /// predictable), with `lo`/`hi` as plain comparisons: one instruction each, and they may drop
 /// a NaN, so callers decide NaN input first.
 #[inline(always)]
 pub(crate) fn box_beyond(dx: &[Real; 3], dy: &[Real; 3], m: Real) -> bool {
-    let lo = |a: Real, b: Real| if a < b { a } else { b };
-    let hi = |a: Real, b: Real| if a > b { a } else { b };
     let (x0, x1) = (lo(lo(dx[0], dx[1]), dx[2]), hi(hi(dx[0], dx[1]), dx[2]));
     let (y0, y1) = (lo(lo(dy[0], dy[1]), dy[2]), hi(hi(dy[0], dy[1]), dy[2]));
     (x0 > m) | (x1 < -m) | (y0 > m) | (y1 < -m)
@@ -1201,12 +1239,7 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
         let inside = (0..3).all(|i| sigma * cross(u[i], u[(i + 1) % 3]) > 0.0);
         return Some(if inside { Fast::Disc(u, w) } else { Fast::Zero });
     }
-    // Small elements and slivers: answers far below the absolute accuracy of the closed forms
-    // in f64; the general path has locally accurate direct forms for them (the tests are
-    // those of `small_element` and `sliver`, squared, with a margin).
-    let small = small_element::SMALL_ELEMENT;
-    let thin = 2.0 * sliver::THIN;
-    if l2_max <= small * small * r2_min || area2 * area2 <= thin * thin * l2_max * l2_max.min(1.0) {
+    if needs_direct_forms(l2_max, r2_min, area2) {
         return None;
     }
     // The triangle's own edges, integrating Φ.

@@ -34,11 +34,13 @@
 //! divergence theorem on `∇F`, `∇w` and `∇(u w)` (DESIGN.md §1 definitions).
 
 use super::simd::atan2_4;
-use super::{delta_log4, mac, oriented, recurrence, terms_of, Fast, FastPlan, F4, INV, WIDTH};
+use super::{
+    cross_exact, delta_log4, hi, lo, mac, needs_direct_forms, oriented, recurrence, terms_of, Fast,
+    FastPlan, F4, INV, WIDTH,
+};
 use crate::edge::{Primitives, V2};
 use crate::kernel::Kernel;
 use crate::math::Real;
-use crate::{sliver, small_element};
 
 /// Whether the one-zone form applies to `K`: one zone inside the support, and `w`
 /// continuous at the support radius (`w(1) = Σ k cₖ = 0`, to rounding: the boundary forms of
@@ -173,29 +175,19 @@ fn chord_sums<K: Kernel, const TM: u8>(d: F4, sa: F4, ra: F4, sb: F4, rb: F4) ->
     }
 }
 
-/// `min` and `max` as one comparison each (no NaN reaches them).
+/// The lanes of `v` shifted to the next edge's (lane `i` takes lane `i + 1` of edges 0–2;
+/// lane 3, the dummy edge, takes `pad`): a quantity of each edge's far vertex from that of
+/// its near vertex.
 #[inline(always)]
-fn lo(a: Real, b: Real) -> Real {
-    if a < b {
-        a
-    } else {
-        b
-    }
-}
-
-#[inline(always)]
-fn hi(a: Real, b: Real) -> Real {
-    if a > b {
-        a
-    } else {
-        b
-    }
+fn next_vertex(v: F4, pad: Real) -> F4 {
+    let a = v.to_array();
+    F4::new([a[1], a[2], a[0], pad])
 }
 
 /// The fast path for a kernel of one piece ([`applies`]), after [`super::fast_or_none`]'s
 /// input checks: vertices `u` and edge vectors `w` in normalised coordinates, `area2` their
-/// (non-zero) doubled signed area. `None` hands small elements and slivers to the general path,
-/// as [`super::fast_or_none`] does.
+/// (non-zero) doubled signed area. `None` hands small elements and slivers to the general path
+/// ([`super::needs_direct_forms`]), as [`super::fast_or_none`] does.
 #[inline(always)]
 pub(super) fn fast<K: Kernel, const TM: u8>(
     u: &[V2<Real>; 3],
@@ -212,11 +204,11 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
     // The far end of each edge (lane 3: (1, 2)).
     let qx = F4::new([u[1][0], u[2][0], u[0][0], 1.0]);
     let qy = F4::new([u[1][1], u[2][1], u[0][1], 2.0]);
-    let (ra2, rb2) = (px * px + py * py, qx * qx + qy * qy);
-    // |u| once per vertex: the far ends are the near ends' lanes rotated.
+    // |u|² and |u| once per vertex (lane 3's far end, (1, 2), is 5 away squared; its distance
+    // is never read: the lane is never live).
+    let ra2 = px * px + py * py;
     let r = ra2.sqrt();
-    let rs = r.to_array();
-    let rb = F4::new([rs[1], rs[2], rs[0], 2.0]);
+    let (rb2, rb) = (next_vertex(ra2, 5.0), next_vertex(r, 2.0));
     let l2 = vx * vx + vy * vy;
     if l2.simd_gt(F4::splat(0.0)).to_bitmask() != 15 {
         // An edge whose squared length underflows: the general path (exact predicates).
@@ -230,17 +222,15 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
     // nearer the particle (its rounding is `ε |u| |w|`). Far vertices: the cross products as
     // exact differences of rounded products (as in `super::edge`).
     let near_a = ra2.simd_le(rb2);
-    let (ex, ey) = (near_a.select(px, qx), near_a.select(py, qy));
+    let (nx, ny) = (near_a.select(px, qx), near_a.select(py, qy));
     let far = u.iter().flatten().fold(false, |f, c| f | (c.abs() > 2.0));
     let cr = if far {
-        let (pxa, pya, vxa, vya) = (ex.to_array(), ey.to_array(), vx.to_array(), vy.to_array());
+        let (nxa, nya, vxa, vya) = (nx.to_array(), ny.to_array(), vx.to_array(), vy.to_array());
         F4::new(std::array::from_fn(|l| {
-            let (x, e1) = crate::dd::two_prod(pxa[l], vya[l]);
-            let (y, e2) = crate::dd::two_prod(pya[l], vxa[l]);
-            (x - y) + (e1 - e2)
+            cross_exact([nxa[l], nya[l]], [vxa[l], vya[l]])
         }))
     } else {
-        ex * vy - ey * vx
+        nx * vy - ny * vx
     };
     let d = cr * il;
     let s0 = (px * vx + py * vy) * il;
@@ -263,11 +253,8 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
             Fast::Zero
         });
     }
-    // Small elements and slivers (see `super::fast_or_none`).
     let l2a = l2.to_array();
-    let l2_max = hi(hi(l2a[0], l2a[1]), l2a[2]);
-    let (small, thin) = (small_element::SMALL_ELEMENT, 2.0 * sliver::THIN);
-    if l2_max <= small * small * r2_min || area2 * area2 <= thin * thin * l2_max * l2_max.min(1.0) {
+    if needs_direct_forms(hi(hi(l2a[0], l2a[1]), l2a[2]), r2_min, area2) {
         return None;
     }
     // The chords.
