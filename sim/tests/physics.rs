@@ -159,10 +159,24 @@ fn dam_break_front_follows_martin_and_moyce() {
         "mean relative deviation of Z for T ≤ 3.5: {dev}"
     );
     let front = summary.front.as_ref().unwrap();
-    // The front only moves forward and starts at the column's width.
+    // The front starts at the column's width and only moves forward, up to a few particle
+    // spacings: the front is the farthest particle with three neighbours, and a small spray
+    // cluster that runs ahead of the surge and then falls back or thins out takes it back by a
+    // spacing or two. Where that happens is chaotic (it moves with the last bit of the
+    // integrals), so the check allows three spacings; a surge that really turns back (a
+    // reflection, a leak) moves by far more.
     assert!((front[0][1] - 1.0).abs() < 1e-9, "{:?}", front[0]);
+    let s = scene::load(
+        "dam-break",
+        &Overrides {
+            quick: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let step_back = 3.0 * s.spacing / s.dam_break.unwrap().a;
     assert!(
-        front.windows(2).all(|w| w[1][1] >= w[0][1] - 0.05),
+        front.windows(2).all(|w| w[1][1] >= w[0][1] - step_back),
         "{front:?}"
     );
 }

@@ -275,14 +275,21 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
         live.select(a, zero),
         live.select(b, zero),
     );
+    // Whether the triangle lies inside the support (every edge a whole chord).
+    let whole = (live & a.simd_eq(s0) & b.simd_eq(s1)).to_bitmask() & 7 == 7;
     let c = chord_sums::<K, TM>(d, a, ra, b, rb);
-    // The chords' angles `Δθ = arg(d² + a b + i d (b − a))` (each within (−π, π)).
-    let theta = atan2_4(d * (b - a), live.select(d * d + a * b, one)).reduce_add();
     // M0: Ψ's constant `−F(1)` times the chords' angles, plus the winding number σ times the
-    // whole disc (`M0 = 1`), in the edges' orientation.
-    let mut m0 = c.m0.reduce_add() - K::PHI_ONE[0] * theta;
-    if cross_in {
-        m0 += sigma;
+    // whole disc (`M0 = 1`), in the edges' orientation. For a triangle inside the support
+    // the angles are the whole turn `2πn` and `2π F(1) = 1`: the two cancel exactly, and are
+    // left out (so that small triangles around the particle keep their relative accuracy).
+    let mut m0 = c.m0.reduce_add();
+    if !whole {
+        // The chords' angles `Δθ = arg(d² + a b + i d (b − a))` (each within (−π, π)).
+        let theta = atan2_4(d * (b - a), live.select(d * d + a * b, one)).reduce_add();
+        m0 -= K::PHI_ONE[0] * theta;
+        if cross_in {
+            m0 += sigma;
+        }
     }
     let mut out = Primitives {
         m0,

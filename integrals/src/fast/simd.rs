@@ -91,10 +91,9 @@ pub(super) fn atan2_4(y: F4, x: F4) -> F4 {
     let p = (((P[4] * zz + P[3]) * zz + P[2]) * zz + P[1]) * zz + P[0];
     let q = ((((zz + Q[4]) * zz + Q[3]) * zz + Q[2]) * zz + Q[1]) * zz + Q[0];
     let r = (p / q) * (z * zz) + z;
-    // (`MORE_BITS_O2` is below half an ulp of π/4, so this adds π/4 as rounded; adding the low
-    // part to `r` first would be a last-bit refinement, left for now: the simulator's tests
-    // follow chaotic spray fronts, which move with the last bit.)
-    let r = r + mid.select(F4::splat(std::f64::consts::FRAC_PI_4 + MORE_BITS_O2), zero);
+    // (The low part first: added to π/4 it would round away.)
+    let r = (r + mid.select(F4::splat(MORE_BITS_O2), zero))
+        + mid.select(F4::splat(std::f64::consts::FRAC_PI_4), zero);
     let r = swap.select(std::f64::consts::FRAC_PI_2 - r, r);
     let r = x.simd_lt(zero).select(std::f64::consts::PI - r, r);
     y.simd_lt(zero).select(-r, r)
