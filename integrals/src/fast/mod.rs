@@ -270,13 +270,16 @@ fn tables_of<K: Kernel, const PSI: bool>() -> &'static [ZoneTable; ZONES] {
     }
 }
 
-/// `1/(n + 1)`.
-const INV: [Real; WIDTH + 2] = {
-    let mut t = [0.0; WIDTH + 2];
-    let mut n = 0;
-    while n < t.len() {
-        t[n] = 1.0 / (n as Real + 1.0);
-        n += 1;
+/// `βₘ = ΔIₘ / ΔJₘ`, the scale of the recurrence's `ΔJₘ` ([`recurrence!`]), at index `m + 1`
+/// (`β₋₁ = β₀ = 1`, `βₘ = βₘ₋₂ m/(m + 1)`; `βₘ ~ √(2/(π m))`, so `ΔJₘ` stays of the size
+/// of `ΔIₘ`).
+const BETA: [Real; WIDTH + 2] = {
+    let mut t = [1.0; WIDTH + 2];
+    let mut i = 2;
+    while i < t.len() {
+        let m = (i - 1) as Real;
+        t[i] = t[i - 2] * m / (m + 1.0);
+        i += 1;
     }
     t
 };
@@ -471,20 +474,22 @@ fn poly_f4<K: Kernel, const TM: u8, const Z: usize>(
         tb.ee[0] * lg,
     );
     let (mut ve0, mut ve1, mut ne) = (z, z, z);
-    recurrence!(steps, (d2, sa, ra, sb, rb, lg), |t, i1, dr| {
-        mac(&mut m0, tb.m0[t], i1);
+    recurrence!(steps, (d2, sa, ra, sb, rb, lg), |t, j1, dr| {
+        // ΔI_{t−1} = β_{t−1} ΔJ_{t−1}, the scale folded into the (constant) coefficients.
+        let b = BETA[t];
+        mac(&mut m0, tb.m0[t] * b, j1);
         if terms.m1 {
-            mac(&mut vn0, tb.vn[0][t], i1);
+            mac(&mut vn0, tb.vn[0][t] * b, j1);
             mac(&mut ve0, tb.ve[0][t], dr);
         }
         if terms.g0 {
-            mac(&mut vn1, tb.vn[1][t], i1);
+            mac(&mut vn1, tb.vn[1][t] * b, j1);
             mac(&mut ve1, tb.ve[1][t], dr);
         }
         if terms.g1 {
-            mac(&mut nn, tb.nn[t], i1);
+            mac(&mut nn, tb.nn[t] * b, j1);
             mac(&mut ne, tb.ne[t], dr);
-            mac(&mut ee, tb.ee[t], i1);
+            mac(&mut ee, tb.ee[t] * b, j1);
         }
     });
     let nn = d2 * d * nn;
@@ -571,31 +576,44 @@ impl<K: Kernel, const TM: u8, const Z: usize> Plan<K, TM, Z> {
     };
 }
 
-/// The recurrence on the differences over four pieces: runs `$body` with `$t`, `$i1 =
-/// ΔI_{t−1}` and `$dr = Δρᵗ` for `t = 1 … steps − 1`, starting from `$lg = ΔI₋₁`:
-/// `ΔI_{t−1} = (Δ(s ρ^{t−1}) + (t − 1) d² ΔI_{t−3}) / t`, with `ΔI₀ = Δs`. Unrolled, with `t`
-/// a constant in each copy: with `steps` and the coefficients the body reads constants too,
-/// each kernel gets straight-line code. (A macro, not a function taking a closure: the
-/// closure's 25 calls were not all inlined, which cost a quarter more instructions.)
+/// The recurrence on the differences over four pieces: runs `$body` with `$t`, `$j1 = ΔJ_{t−1}`
+/// and `$dr = Δρᵗ` for `t = 1 … steps − 1`, starting from `$lg = ΔI₋₁`. The integrals are
+/// `ΔIₘ = βₘ ΔJₘ` ([`BETA`]`[m + 1]`, a constant the callers fold into their coefficients):
+/// `ΔIₘ = (Δ(s ρᵐ) + m d² ΔIₘ₋₂) / (m + 1)` becomes
+/// ```text
+/// ΔJₘ = βₘ₋₁ Δ(s ρᵐ) + d² ΔJₘ₋₂,   ΔJ₋₁ = ΔI₋₁,  ΔJ₀ = Δs
+/// ```
+/// (`m βₘ₋₂ / ((m + 1) βₘ) = 1`, `1/((m + 1) βₘ) = βₘ₋₁`): two products and a sum a step
+/// instead of four products and a sum. Unrolled, with `t` a constant in each copy: with
+/// `steps` and the coefficients the body reads constants too, each kernel gets straight-line
+/// code. (A macro, not a function taking a closure: the closure's 25 calls were not all
+/// inlined, which cost a quarter more instructions.)
 macro_rules! recurrence {
     ($steps:expr, ($d2:expr, $sa:expr, $ra:expr, $sb:expr, $rb:expr, $lg:expr),
-     |$t:ident, $i1:ident, $dr:ident| $body:block) => {{
-        let (d2, sa, ra, sb, rb) = ($d2, $sa, $ra, $sb, $rb);
-        let (mut i3, mut i2) = (F4::splat(0.0), $lg);
+     |$t:ident, $j1:ident, $dr:ident| $body:block) => {{
+        let (d2, ra, rb) = ($d2, $ra, $rb);
+        let (mut j3, mut j2) = (F4::splat(0.0), $lg);
+        // s ρᵐ and ρᵗ at both ends (the powers are dead code where `$dr` is not read).
+        let (mut qa, mut qb) = ($sa, $sb);
         let (mut pa, mut pb) = (F4::splat(1.0), F4::splat(1.0));
         $crate::fast::unrolled!($t => {
             if $t < $steps {
-                let $i1 = ((sb * pb - sa * pa) + (($t - 1) as Real * d2) * i3) * INV[$t - 1];
+                let delta = qb - qa;
+                // (β₋₁ = β₀ = 1: no product in the first two steps.)
+                let delta = if $t > 2 { BETA[$t - 1] * delta } else { delta };
+                let $j1 = if $t > 1 { delta + d2 * j3 } else { delta };
+                qa *= ra;
+                qb *= rb;
                 pa *= ra;
                 pb *= rb;
                 let $dr = pb - pa;
                 $body
-                i3 = i2;
-                i2 = $i1;
+                j3 = j2;
+                j2 = $j1;
             }
         });
         // (The last step's shift is never read.)
-        let _ = (i2, i3);
+        let _ = (j2, j3, qa, qb);
     }};
 }
 use recurrence;

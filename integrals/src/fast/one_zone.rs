@@ -36,7 +36,7 @@
 use super::simd::atan2_4;
 use super::{
     cross_exact, delta_log4, hi, lo, mac, needs_direct_forms, oriented, recurrence, terms_of, Fast,
-    FastPlan, F4, INV, WIDTH,
+    FastPlan, BETA, F4, WIDTH,
 };
 use crate::edge::{Primitives, V2};
 use crate::kernel::Kernel;
@@ -147,21 +147,20 @@ fn chord_sums<K: Kernel, const TM: u8>(d: F4, sa: F4, ra: F4, sb: F4, rb: F4) ->
     };
     // t = 0: ΔI₋₁ (`c₋₁ = 0` for m1).
     let (mut m0, mut m1, mut w, mut f) = (c[1] * lg, z, c[1] * lg, z);
-    recurrence!(steps, (d2, sa, ra, sb, rb, lg), |t, i1, dr| {
-        mac(&mut m0, c[t + 1], i1);
+    recurrence!(steps, (d2, sa, ra, sb, rb, lg), |t, j1, dr| {
+        // ΔI_{t−1} = β_{t−1} ΔJ_{t−1}, the scale folded into the (constant) coefficients.
+        let b = BETA[t];
+        mac(&mut m0, c[t + 1] * b, j1);
         if terms.m1 {
-            mac(
-                &mut m1,
-                if t == 1 {
-                    c[0] - K::PHI_ONE[0]
-                } else {
-                    c[t - 1]
-                },
-                i1,
-            );
+            let c1 = if t == 1 {
+                c[0] - K::PHI_ONE[0]
+            } else {
+                c[t - 1]
+            };
+            mac(&mut m1, c1 * b, j1);
         }
         if g0 {
-            mac(&mut w, (t + 1) as Real * c[t + 1], i1);
+            mac(&mut w, (t + 1) as Real * c[t + 1] * b, j1);
         }
         if g1 {
             mac(&mut f, c[t], dr);
@@ -268,13 +267,10 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
         let p = super::edges3::<K, TM, false>(u, w);
         return Some(Fast::Edges(oriented(p, area2), *u, *w));
     }
-    let ra = live.select(a.simd_eq(s0).select(r, one), one);
-    let rb = live.select(b.simd_eq(s1).select(rb, one), one);
-    let (d, a, b) = (
-        live.select(d, zero),
-        live.select(a, zero),
-        live.select(b, zero),
-    );
+    // (Masks `m & v` are `m ? v : 0`, a third of a select on SSE2.)
+    let ra = (live & a.simd_eq(s0)).select(r, one);
+    let rb = (live & b.simd_eq(s1)).select(rb, one);
+    let (d, a, b) = (live & d, live & a, live & b);
     // Whether the triangle lies inside the support (every edge a whole chord).
     let whole = (live & a.simd_eq(s0) & b.simd_eq(s1)).to_bitmask() & 7 == 7;
     let c = chord_sums::<K, TM>(d, a, ra, b, rb);

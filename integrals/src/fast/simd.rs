@@ -40,9 +40,10 @@ pub(super) fn ln4(x: F4) -> F4 {
         cast((bits & u64x4::splat(0x000f_ffff_ffff_ffff)) | u64x4::splat(0x3ff0_0000_0000_0000));
     let k: F4 = cast((bits >> 52) | u64x4::splat(0x4330_0000_0000_0000));
     let k = k - F4::splat(4_503_599_627_370_496.0 + 1023.0);
+    // (`big ? m/2 : m` and `big ? k + 1 : k` as masked terms, exactly: `m − m/2 = m/2`.)
     let big = m.simd_gt(F4::splat(std::f64::consts::SQRT_2));
-    let m = big.select(m * 0.5, m);
-    let k = big.select(k + 1.0, k);
+    let m = m - (big & (m * 0.5));
+    let k = k + (big & F4::splat(1.0));
     let f = m - 1.0;
     let s = f / (f + 2.0);
     let z = s * s;
@@ -83,20 +84,22 @@ pub(super) fn atan2_4(y: F4, x: F4) -> F4 {
     let zero = F4::splat(0.0);
     let (ax, ay) = (x.abs(), y.abs());
     let swap = ay.simd_gt(ax);
-    let (num, den) = (swap.select(ax, ay), swap.select(ay, ax));
+    // (No NaNs: `min`/`max` are the selects `swap ? ax : ay` and `swap ? ay : ax`. Masks
+    // `m & v` below are `m ? v : 0`, a third of a select on SSE2.)
+    let (num, den) = (ax.fast_min(ay), ax.fast_max(ay));
     // t = num/den ∈ [0, 1]; z = t, or (t − 1)/(t + 1) from t ≥ 0.66, with one division.
     let mid = num.simd_ge(F4::splat(0.66) * den);
-    let z = mid.select(num - den, num) / mid.select(num + den, den);
+    let z = (num - (mid & den)) / (den + (mid & num));
     let zz = z * z;
     let p = (((P[4] * zz + P[3]) * zz + P[2]) * zz + P[1]) * zz + P[0];
     let q = ((((zz + Q[4]) * zz + Q[3]) * zz + Q[2]) * zz + Q[1]) * zz + Q[0];
     let r = (p / q) * (z * zz) + z;
     // (The low part first: added to π/4 it would round away.)
-    let r = (r + mid.select(F4::splat(MORE_BITS_O2), zero))
-        + mid.select(F4::splat(std::f64::consts::FRAC_PI_4), zero);
+    let r = (r + (mid & F4::splat(MORE_BITS_O2))) + (mid & F4::splat(std::f64::consts::FRAC_PI_4));
     let r = swap.select(std::f64::consts::FRAC_PI_2 - r, r);
     let r = x.simd_lt(zero).select(std::f64::consts::PI - r, r);
-    y.simd_lt(zero).select(-r, r)
+    // r ∈ [0, π]: y's sign bit onto it (`−0` as `std`: `atan2(−0, −1) = −π`).
+    r | (y & F4::splat(-0.0))
 }
 
 #[cfg(test)]
@@ -195,5 +198,18 @@ mod tests {
         );
         let pi = std::f64::consts::PI;
         assert_eq!(axes.to_array(), [0.0, pi / 2.0, pi, -pi / 2.0]);
+        // The sign of a zero `y` as in `std`.
+        let (ys, xs) = ([-0.0, -0.0, 0.0, -0.0], [1.0, -1.0, -1.0, 0.5]);
+        let zeros = super::atan2_4(F4::new(ys), F4::new(xs)).to_array();
+        for l in 0..4 {
+            let want = f64::atan2(ys[l], xs[l]);
+            assert_eq!(
+                zeros[l].to_bits(),
+                want.to_bits(),
+                "atan2({}, {})",
+                ys[l],
+                xs[l]
+            );
+        }
     }
 }
