@@ -277,8 +277,16 @@ const BETA: [Real; WIDTH + 2] = {
     let mut t = [1.0; WIDTH + 2];
     let mut i = 2;
     while i < t.len() {
-        let m = (i - 1) as Real;
-        t[i] = t[i - 2] * m / (m + 1.0);
+        // βₘ = Π m'/(m' + 1) over m' = m, m − 2, … ≥ 1: numerator and denominator exact
+        // (below 2⁵³ for m ≤ 26), one rounding.
+        let (mut num, mut den) = (1u64, 1u64);
+        let mut m = i as u64 - 1;
+        while m >= 1 {
+            num *= m;
+            den *= m + 1;
+            m = m.saturating_sub(2);
+        }
+        t[i] = num as Real / den as Real;
         i += 1;
     }
     t
@@ -1275,4 +1283,19 @@ fn oriented(mut p: Primitives<Real>, area2: Real) -> Primitives<Real> {
         p.g1 = p.g1.map(|c| -c);
     }
     p
+}
+
+#[cfg(test)]
+mod tests {
+    /// The recurrence's scales satisfy `βₘ βₘ₋₁ = 1/(m + 1)` (Wallis' product telescoped;
+    /// [`super::BETA`] builds them from the odd and even products separately), to an ulp or two.
+    #[test]
+    fn beta_products_telescope() {
+        let b = &super::BETA;
+        assert_eq!((b[0], b[1]), (1.0, 1.0));
+        for m in 1..b.len() - 1 {
+            let p = b[m + 1] * b[m] * (m + 1) as f64;
+            assert!((p - 1.0).abs() <= 4.0 * f64::EPSILON, "m = {m}: {p}");
+        }
+    }
 }
