@@ -162,10 +162,21 @@ fn chord_sums<K: Kernel, const TM: u8>(d: F4, sa: F4, ra: F4, sb: F4, rb: F4) ->
         if g0 {
             mac(&mut w, (t + 1) as Real * c[t + 1] * b, j1);
         }
-        if g1 {
-            mac(&mut f, c[t], dr);
-        }
+        // (The powers `Δρᵗ` go unused: `ΔF` is evaluated after the loop, which keeps the
+        // loop's live state within the SSE2 registers.)
+        let _ = dr;
     });
+    if g1 {
+        // ΔF = F(ρ_b) − F(ρ_a) by Horner (F(0) = 0: no constant term).
+        let (mut fa, mut fb) = (z, z);
+        let mut k = Chord::<K, TM>::DEG;
+        while k >= 1 {
+            fa = (fa + c[k]) * ra;
+            fb = (fb + c[k]) * rb;
+            k -= 1;
+        }
+        f = fb - fa;
+    }
     ChordSums {
         m0: d * m0,
         m1,
