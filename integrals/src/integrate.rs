@@ -519,6 +519,7 @@ fn integrate_inner<K: Kernel>(
 
 /// The barycentric set from `f64` primitives (the fast path): `Vᵢ = αᵢ M0 + βᵢ·M1`,
 /// `h Gᵢ = αᵢ G0 + G1 βᵢ` with `λᵢ(u) = αᵢ + βᵢ·u` (DESIGN.md §1).
+#[inline(always)]
 fn barycentric_f64(
     p: &Primitives<Real>,
     u: &[V2<Real>; 3],
