@@ -576,7 +576,11 @@ pub fn markdown(rows: &[Row], kernels: &[String], quick: bool) -> String {
          are compared with a tighter run of themselves). Triangle rules are applied over the \
          whole triangle, ignoring the support circle; boundary particles sit on the grid \
          `Δ(ℤ + ½)²` inside the triangle, carry `Δ²` each, and only those in the particle's \
-         support square are summed (their generation and any neighbour search are not timed).\n"
+         support square are summed (their generation and any neighbour search are not timed); \
+         both evaluate the generated point values `w`, `w'` with the per-point step inlined \
+         (their fastest form). Polar Gauss and adaptive quadrature evaluate the kernel from its \
+         declaration in a well-conditioned form (Chebyshev per piece), as a careful reference \
+         code would.\n"
     );
     if kernels.iter().any(|k| k.starts_with("gaussian:")) {
         let _ = writeln!(
