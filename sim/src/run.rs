@@ -88,6 +88,10 @@ pub struct Summary {
     /// Particle-steps in which the contact condition (no closer than Δx/4 to a wall within a
     /// step) slowed a particle down.
     pub contact_corrections: usize,
+    /// How often a diverging pressure solve restarted with half the relaxation (0 when the
+    /// scene's `solver.relaxation` suits its support; see `docs/validation.md`).
+    #[serde(default)]
+    pub relaxation_cuts: usize,
     /// Seconds in the density solver, the rebuild (neighbours, boundary integrals, MLS), the
     /// divergence solver, and the contact condition and position update.
     pub solver_time_s: [f64; 4],
@@ -442,6 +446,7 @@ fn run_with<K: Kernel>(
         mean_density_error: stats.mean_sum / stats.samples.max(1) as f64,
         penetrations: sim.penetrations,
         contact_corrections: sim.contact_corrections,
+        relaxation_cuts: sim.relaxation_cuts,
         solver_time_s: sim.timing,
         rebuild_time_s: sim.rebuild_timing,
         mean_density_iterations: stats.density_iterations as f64 / steps,

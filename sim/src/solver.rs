@@ -169,6 +169,13 @@ pub struct Sim<K: Kernel> {
     kappa_v: Vec<f64>,
     /// The previous density-solver iterate (for the momentum term).
     kappa_prev: Vec<f64>,
+    /// The density solver's warm start of this step (restored when a solve diverges).
+    kappa_start: Vec<f64>,
+    /// Factor on the scene's relaxation `ω` (and momentum `β`): halved each time a solve
+    /// diverges, for the rest of the run ([`Sim::relaxation_cuts`]).
+    relax_scale: f64,
+    /// How often a diverging solve restarted with half the relaxation.
+    pub relaxation_cuts: usize,
     alpha: Vec<f64>,
     /// `ρ₀ Σ_T G0`: the boundary normal times ρ₀ (paper eq. 54).
     pub gb: Vec<V2>,
@@ -284,6 +291,9 @@ impl<K: Kernel> Sim<K> {
             kappa: vec![0.0; n],
             kappa_v: vec![0.0; n],
             kappa_prev: vec![0.0; n],
+            kappa_start: Vec::new(),
+            relax_scale: 1.0,
+            relaxation_cuts: 0,
             alpha: vec![0.0; n],
             gb: vec![V2::zeros(); n],
             m0b: vec![0.0; n],
@@ -990,11 +1000,13 @@ impl<K: Kernel> Sim<K> {
         let rho0 = self.rho0;
         let tol = self.params.density_tolerance;
         let cap = self.params.max_iterations;
-        let omega = self.params.relaxation;
-        let momentum = self.params.momentum;
         self.kappa_prev.resize(self.kappa.len(), 0.0);
+        self.kappa_start.clone_from(&self.kappa);
         let mut it = 0;
+        let mut err0 = f64::NAN;
         loop {
+            let omega = self.params.relaxation * self.relax_scale;
+            let momentum = self.params.momentum * self.relax_scale;
             self.apply_pressure(true, dt);
             // The source `ρ* − ρ₀` of each particle.
             let rho = std::mem::take(&mut self.rho);
@@ -1002,6 +1014,14 @@ impl<K: Kernel> Sim<K> {
                 static_error(rho[i], rho0) * static_share + dt * d
             }) / rho0;
             self.rho = rho;
+            if it == 0 {
+                err0 = err;
+            } else if self.diverging(err, err0, tol) {
+                // Start over from the warm start with half the relaxation.
+                self.kappa.clone_from(&self.kappa_start);
+                it = 0;
+                continue;
+            }
             if (it >= MIN_DENSITY_ITERATIONS && err <= tol) || it >= cap {
                 return (it, it >= cap && err > tol);
             }
@@ -1034,9 +1054,10 @@ impl<K: Kernel> Sim<K> {
         let rho0 = self.rho0;
         let tol = self.params.divergence_tolerance;
         let cap = self.params.max_iterations;
-        let omega = self.params.relaxation;
         let mut it = 0;
+        let mut err0 = f64::NAN;
         loop {
+            let omega = self.params.relaxation * self.relax_scale;
             if it > 0 {
                 self.apply_pressure(false, dt);
             }
@@ -1047,6 +1068,14 @@ impl<K: Kernel> Sim<K> {
             let err =
                 self.density_rate(true, |i, d| d - (rho0 - rho[i]).max(0.0) * inv_dt) * dt / rho0;
             self.rho = rho;
+            if it == 0 {
+                err0 = err;
+            } else if self.diverging(err, err0, tol) {
+                self.kappa_v.par_iter_mut().for_each(|k| *k = 0.0);
+                self.v.copy_from_slice(&self.v_adv);
+                it = 0;
+                continue;
+            }
             if err <= tol || it >= cap {
                 return (it, it >= cap && err > tol);
             }
@@ -1064,6 +1093,23 @@ impl<K: Kernel> Sim<K> {
                     *k = (*k + s * a * scale * w).max(0.0)
                 });
             it += 1;
+        }
+    }
+
+    /// Whether a solve diverges: its residual `err` grew to ten times that of its first
+    /// iterate `err0` and to ten times the tolerance `tol` (or is not finite). Jacobi with relaxation `ω` diverges once `ω` exceeds
+    /// `2/λ_max` of the (diagonally scaled) system, which shrinks as the neighbour count grows:
+    /// with `ω = 0.7` the dam break at `h = 4 Δx` blew up in its first solve. Then the
+    /// relaxation (and the momentum) are halved for the rest of the run, and the caller
+    /// restarts the solve. Never for a converging solve.
+    fn diverging(&mut self, err: f64, err0: f64, tol: f64) -> bool {
+        let grew = !err.is_finite() || (err0.is_finite() && err > 10.0 * err0.max(tol));
+        if grew && self.relax_scale > 1e-3 {
+            self.relax_scale *= 0.5;
+            self.relaxation_cuts += 1;
+            true
+        } else {
+            false
         }
     }
 

@@ -292,3 +292,26 @@ fn a_nan_stops_the_run_with_a_clear_error() {
     let e = sim.step(f64::INFINITY).unwrap_err();
     assert!(e.to_string().contains("CFL collapse"), "{e}");
 }
+
+/// At `h = 4 Δx` the dam break's Jacobi relaxation `ω = 0.7` is too large (its first solves
+/// diverged and the run blew up within 100 steps); the solver notices the growing residual,
+/// restarts the solve with half the relaxation and runs on.
+#[test]
+fn a_diverging_pressure_solve_restarts_with_less_relaxation() {
+    let ov = Overrides {
+        quick: true,
+        support: Some(4.0),
+        ..Default::default()
+    };
+    let scene = scene::load("dam-break", &ov).unwrap();
+    let dir = out_dir("dam-break-support-4");
+    let mut o = RunOptions::new(&dir);
+    o.progress = false;
+    o.vtk = false;
+    o.frames = false;
+    let (summary, _) = run_full(&scene, &o).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(summary.status, "ok");
+    assert_eq!(summary.penetrations, 0);
+    assert!(summary.relaxation_cuts >= 1, "{summary:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
