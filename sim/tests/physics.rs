@@ -115,7 +115,7 @@ fn hydrostatic_pressure_and_density() {
     assert!((hs.expected_bottom_pressure - expected).abs() < 1e-9 * expected);
     // The bulk pressure profile (a line through the time-averaged pressures deeper than 2h),
     // extrapolated to the floor, and its slope against ρ₀g. The issue's bar is 2 % at full
-    // resolution (docs/validation.md); with 20 rows and h = 3 Δx the line spans 13 rows, so
+    // resolution (docs/validation.md); with 20 rows and h = 4 Δx the line spans 11 rows, so
     // 3 % here.
     assert!(
         (hs.bottom_pressure / expected - 1.0).abs() <= 0.03,
@@ -123,21 +123,22 @@ fn hydrostatic_pressure_and_density() {
         hs.bottom_pressure
     );
     assert!((hs.gradient_ratio - 1.0).abs() < 0.03, "{hs:?}");
-    // The pressure the floor carries in the model (the MLS boundary pressure there). NOT within
-    // the issue's 2 %: the first particle row is about 3 % above the hydrostatic pressure and
-    // the linear extrapolation to the wall adds to that (docs/validation.md, "What falls
-    // short"). This guards against it getting worse.
+    // The pressure the floor carries in the model (the MLS boundary pressure there): +1.0 % at
+    // full resolution (the issue's bar is 2 %), about +1 % here too; 3 % at this resolution,
+    // as for the bulk line. (At h = 3 Δx it was +5.6 % at full resolution: docs/validation.md.)
     assert!(
-        (hs.wall_pressure / expected - 1.0).abs() <= 0.08,
+        (hs.wall_pressure / expected - 1.0).abs() <= 0.03,
         "floor pressure {} vs ρ₀gH = {expected}",
         hs.wall_pressure
     );
-    // Next to the walls the density is the rest density: no deficiency, no gap (the first
-    // particles sit half a spacing from the wall, as on the initial lattice).
+    // Next to the walls the density is the rest density: no deficiency, no gap (a gap: the
+    // first particles farther than the half spacing of the initial lattice). They settle a
+    // little closer, the more so the fewer rows a support spans (h = 4 Δx: 0.43 Δx at full
+    // resolution, 0.41 Δx at half, about 0.26 Δx with the 20 rows here), but never onto the wall.
     assert!((hs.wall_density_mean - 1.0).abs() < 5e-3, "{hs:?}");
     assert!(hs.wall_density_min > 0.99, "{hs:?}");
     assert!(
-        (hs.wall_distance_mean - 0.5).abs() < 0.15,
+        hs.wall_distance_mean <= 0.65 && hs.wall_distance_mean >= 0.15,
         "mean wall distance {} Δx",
         hs.wall_distance_mean
     );
