@@ -1097,8 +1097,9 @@ impl<K: Kernel> Sim<K> {
     }
 
     /// Whether a solve diverges: its residual `err` grew to ten times that of its first
-    /// iterate `err0` and to ten times the tolerance `tol` (or is not finite). Jacobi with relaxation `ω` diverges once `ω` exceeds
-    /// `2/λ_max` of the (diagonally scaled) system, which shrinks as the neighbour count grows:
+    /// iterate `err0` and to ten times the tolerance `tol` (or is not finite). Jacobi with
+    /// relaxation `ω` diverges once `ω` exceeds `2/λ_max` of the (diagonally scaled) system,
+    /// which shrinks as the neighbour count grows:
     /// with `ω = 0.7` the dam break at `h = 4 Δx` blew up in its first solve. Then the
     /// relaxation (and the momentum) are halved for the rest of the run, and the caller
     /// restarts the solve. Never for a converging solve.

@@ -32,13 +32,10 @@ struct Run {
     diagnostics: Vec<Diagnostics>,
 }
 
-fn run_once(name: &str, model: BoundaryModel) -> Run {
-    let ov = Overrides {
-        quick: true,
-        model: Some(model),
-        ..Default::default()
-    };
-    let scene = scene::load(name, &ov).unwrap();
+/// One run of the scene `name` with the overrides `ov`.
+fn run_once(name: &str, ov: &Overrides) -> Run {
+    let scene = scene::load(name, ov).unwrap();
+    let model = scene.model;
     let dir = out_dir(&format!("{name}-{}", model.name()));
     let mut o = RunOptions::new(&dir);
     o.progress = false;
@@ -82,7 +79,15 @@ fn quick(name: &str, model: Option<BoundaryModel>) -> Arc<Run> {
         .entry((name.to_string(), model.name()))
         .or_default()
         .clone();
-    slot.get_or_init(|| Arc::new(run_once(name, model))).clone()
+    slot.get_or_init(|| {
+        let ov = Overrides {
+            quick: true,
+            model: Some(model),
+            ..Default::default()
+        };
+        Arc::new(run_once(name, &ov))
+    })
+    .clone()
 }
 
 #[test]
@@ -167,14 +172,7 @@ fn dam_break_front_follows_martin_and_moyce() {
     // integrals), so the check allows three spacings; a surge that really turns back (a
     // reflection, a leak) moves by far more.
     assert!((front[0][1] - 1.0).abs() < 1e-9, "{:?}", front[0]);
-    let s = scene::load(
-        "dam-break",
-        &Overrides {
-            quick: true,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let s = &run.scene;
     let step_back = 3.0 * s.spacing / s.dam_break.unwrap().a;
     assert!(
         front.windows(2).all(|w| w[1][1] >= w[0][1] - step_back),
@@ -304,15 +302,8 @@ fn a_diverging_pressure_solve_restarts_with_less_relaxation() {
         support: Some(4.0),
         ..Default::default()
     };
-    let scene = scene::load("dam-break", &ov).unwrap();
-    let dir = out_dir("dam-break-support-4");
-    let mut o = RunOptions::new(&dir);
-    o.progress = false;
-    o.vtk = false;
-    o.frames = false;
-    let (summary, _) = run_full(&scene, &o).unwrap_or_else(|e| panic!("{e}"));
+    let summary = run_once("dam-break", &ov).summary;
     assert_eq!(summary.status, "ok");
     assert_eq!(summary.penetrations, 0);
     assert!(summary.relaxation_cuts >= 1, "{summary:?}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -102,14 +102,11 @@ impl<K: Kernel, const TM: u8> Chord<K, TM> {
         }
         n
     };
-    /// Steps `t` (the loop holds `ΔI_{t−1}` and `Δρᵗ`): `m0`, `w` to `ΔI_{DEG−2}`, `f` to
-    /// `Δρ^DEG`, `m1` to `ΔI_DEG`.
+    /// Steps `t` (the loop holds `ΔI_{t−1}`): `m0`, `w` to `ΔI_{DEG−2}`, `m1` to `ΔI_DEG`
+    /// (`f` is evaluated after the loop).
     const STEPS: usize = {
-        let t = terms_of(TM);
-        let n = if t.m1 {
+        let n = if terms_of(TM).m1 {
             Self::DEG + 2
-        } else if t.g1 {
-            Self::DEG + 1
         } else {
             Self::DEG
         };
@@ -146,7 +143,7 @@ fn chord_sums<K: Kernel, const TM: u8>(d: F4, sa: F4, ra: F4, sb: F4, rb: F4) ->
         z
     };
     // t = 0: ΔI₋₁ (`c₋₁ = 0` for m1).
-    let (mut m0, mut m1, mut w, mut f) = (c[1] * lg, z, c[1] * lg, z);
+    let (mut m0, mut m1, mut w) = (c[1] * lg, z, c[1] * lg);
     recurrence!(steps, (d2, sa, ra, sb, rb, lg), |t, j1, dr| {
         // ΔI_{t−1} = β_{t−1} ΔJ_{t−1}, the scale folded into the (constant) coefficients.
         let b = BETA[t];
@@ -166,17 +163,17 @@ fn chord_sums<K: Kernel, const TM: u8>(d: F4, sa: F4, ra: F4, sb: F4, rb: F4) ->
         // loop's live state within the SSE2 registers.)
         let _ = dr;
     });
-    if g1 {
-        // ΔF = F(ρ_b) − F(ρ_a) by Horner (F(0) = 0: no constant term).
+    // ΔF = F(ρ_b) − F(ρ_a) by Horner (F(0) = 0: no constant term).
+    let f = if g1 {
         let (mut fa, mut fb) = (z, z);
-        let mut k = Chord::<K, TM>::DEG;
-        while k >= 1 {
+        for k in (1..=Chord::<K, TM>::DEG).rev() {
             fa = (fa + c[k]) * ra;
             fb = (fb + c[k]) * rb;
-            k -= 1;
         }
-        f = fb - fa;
-    }
+        fb - fa
+    } else {
+        z
+    };
     ChordSums {
         m0: d * m0,
         m1,
