@@ -1223,12 +1223,12 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
         return None;
     }
     let u = [[ux[0], uy[0]], [ux[1], uy[1]], [ux[2], uy[2]]];
-    let w = [0, 1, 2].map(|i| {
-        let j = (i + 1) % 3;
-        [(v[j].x - v[i].x) * inv, (v[j].y - v[i].y) * inv]
-    });
-    // An edge vector beyond the f64 range (vertices near ±f64::MAX on both sides).
-    if !w.iter().flatten().fold(true, |ok, c| ok & c.is_finite()) {
+    let edge = |i: usize, j: usize| [(v[j].x - v[i].x) * inv, (v[j].y - v[i].y) * inv];
+    let w = [edge(0, 1), edge(1, 2), edge(2, 0)];
+    // An edge vector beyond the f64 range (vertices near ±f64::MAX on both sides): the sum
+    // of the components is then infinite or NaN.
+    let sum = (w[0][0] + w[0][1]) + (w[1][0] + w[1][1]) + (w[2][0] + w[2][1]);
+    if !sum.is_finite() {
         return None;
     }
     let area2 = w[0][0] * -w[2][1] - w[0][1] * -w[2][0];

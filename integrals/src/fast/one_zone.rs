@@ -130,7 +130,14 @@ impl<K: Kernel, const TM: u8> Chord<K, TM> {
 
 /// [`ChordSums`] over four chords by the recurrence of [`super::poly_f4`].
 #[inline(always)]
-fn chord_sums<K: Kernel, const TM: u8>(d: F4, sa: F4, ra: F4, sb: F4, rb: F4) -> ChordSums {
+fn chord_sums<K: Kernel, const TM: u8>(
+    live: F4,
+    d: F4,
+    sa: F4,
+    ra: F4,
+    sb: F4,
+    rb: F4,
+) -> ChordSums {
     let terms = terms_of(TM);
     let c = &Chord::<K, TM>::C;
     let steps = Chord::<K, TM>::STEPS;
@@ -138,7 +145,8 @@ fn chord_sums<K: Kernel, const TM: u8>(d: F4, sa: F4, ra: F4, sb: F4, rb: F4) ->
     let z = F4::splat(0.0);
     let d2 = d * d;
     let lg = if Chord::<K, TM>::LOG {
-        delta_log4(d2, sa, ra, sb, rb)
+        // (Empty lanes: zero, whatever their `ρ`.)
+        live & delta_log4(d2, sa, ra, sb, rb)
     } else {
         z
     };
@@ -244,15 +252,14 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
     let s1 = (qx * vx + qy * vy) * il;
     let zero = F4::splat(0.0);
     let one = F4::splat(1.0);
-    // Squared distance from the particle to each edge (segment): to an end, or to the foot
-    // of the perpendicular.
-    let seg2 = s0
-        .simd_ge(zero)
-        .select(ra2, s1.simd_le(zero).select(rb2, d * d));
-    let seg2 = seg2.to_array();
-    let r2_min = lo(lo(seg2[0], seg2[1]), seg2[2]);
     let cross_in = (F4::splat(sigma) * cr).simd_gt(zero).to_bitmask() & 7 == 7;
-    if r2_min >= 1.0 {
+    // The chords.
+    // t = √(1 − d²) = √(|w|² − (u × w)²)/|w|: the square root does not wait for 1/|w|.
+    let t = (l2 - cr * cr).fast_max(zero).sqrt() * il;
+    let a = s0.fast_max(-t).fast_min(t);
+    let b = s1.fast_max(-t).fast_min(t);
+    let live = b.simd_gt(a);
+    if live.to_bitmask() & 7 == 0 {
         // No edge reaches into the support: the disc is wholly inside or wholly outside.
         return Some(if cross_in {
             Fast::Disc(*u, *w)
@@ -260,28 +267,27 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
             Fast::Zero
         });
     }
-    let l2a = l2.to_array();
+    // (The distance to the nearest vertex for that to the nearest edge: small elements are
+    // sent to the direct forms a little more often, never less.)
+    let (l2a, ra2a) = (l2.to_array(), ra2.to_array());
+    let r2_min = lo(lo(ra2a[0], ra2a[1]), ra2a[2]);
     if needs_direct_forms(hi(hi(l2a[0], l2a[1]), l2a[2]), r2_min, area2) {
         return None;
     }
-    // The chords.
-    // t = √(1 − d²) = √(|w|² − (u × w)²)/|w|: the square root does not wait for 1/|w|.
-    let t = (l2 - cr * cr).fast_max(zero).sqrt() * il;
-    let a = s0.fast_max(-t).fast_min(t);
-    let b = s1.fast_max(-t).fast_min(t);
-    let live = b.simd_gt(a);
     if (live & (cr * cr).simd_le(F4::splat(1e-280) * l2)).any() {
         // The particle on an edge's line across the support: the Φ form.
         let p = super::edges3::<K, TM, false>(u, w);
         return Some(Fast::Edges(oriented(p, area2), *u, *w));
     }
-    // (Masks `m & v` are `m ? v : 0`, a third of a select on SSE2.)
-    let ra = (live & a.simd_eq(s0)).select(r, one);
-    let rb = (live & b.simd_eq(s1)).select(rb, one);
+    // ρ at the chords' ends: 1 where clipped (the vertex outside the support), the vertex's
+    // own distance where not.
+    let ra = r.fast_min(one);
+    let rb = rb.fast_min(one);
     let (d, a, b) = (live & d, live & a, live & b);
-    // Whether the triangle lies inside the support (every edge a whole chord).
-    let whole = (live & a.simd_eq(s0) & b.simd_eq(s1)).to_bitmask() & 7 == 7;
-    let c = chord_sums::<K, TM>(d, a, ra, b, rb);
+    // Whether the triangle lies inside the support (every vertex inside: every edge a whole
+    // chord).
+    let whole = ra2.simd_le(one).to_bitmask() & 7 == 7;
+    let c = chord_sums::<K, TM>(live, d, a, ra, b, rb);
     // M0: Ψ's constant `−F(1)` times the chords' angles, plus the winding number σ times the
     // whole disc (`M0 = 1`), in the edges' orientation. For a triangle inside the support
     // the angles are the whole turn `2πn` and `2π F(1) = 1`: the two cancel exactly, and are
