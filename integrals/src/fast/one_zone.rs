@@ -128,7 +128,9 @@ impl<K: Kernel, const TM: u8> Chord<K, TM> {
     };
 }
 
-/// [`ChordSums`] over four chords by the recurrence of [`super::poly_f4`].
+/// [`ChordSums`] over four chords by the recurrence of [`super::poly_f4`]: chord `i` on
+/// edge `i`, from vertex `i` to vertex `i + 1` (lane 3 a dummy), with `ρ_a`, `ρ_b` the
+/// vertices' distances where inside the support and 1 where clipped.
 #[inline(always)]
 fn chord_sums<K: Kernel, const TM: u8>(
     live: F4,
@@ -171,14 +173,15 @@ fn chord_sums<K: Kernel, const TM: u8>(
         // loop's live state within the SSE2 registers.)
         let _ = dr;
     });
-    // ΔF = F(ρ_b) − F(ρ_a) by Horner (F(0) = 0: no constant term).
+    // ΔF = F(ρ_b) − F(ρ_a), with `F` by Horner once per vertex (F(0) = 0: no constant term):
+    // lane `i` of `ρ_a` is vertex `i`'s, and `ρ_b` that of the next vertex.
     let f = if g1 {
-        let (mut fa, mut fb) = (z, z);
+        let mut fa = z;
         for k in (1..=Chord::<K, TM>::DEG).rev() {
             fa = (fa + c[k]) * ra;
-            fb = (fb + c[k]) * rb;
         }
-        fb - fa
+        let a = fa.to_array();
+        live & (F4::new([a[1], a[2], a[0], a[3]]) - fa)
     } else {
         z
     };
