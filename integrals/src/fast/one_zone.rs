@@ -193,6 +193,33 @@ fn chord_sums<K: Kernel, const TM: u8>(
     }
 }
 
+/// `Σ atan2(yᵢ, xᵢ)` over lanes 0–2, each angle within (−π, π), with one `atan2`: the
+/// product of the complex numbers `xᵢ + i yᵢ` gives the sum modulo 2π, and the whole turns
+/// are counted as the product crosses the negative real axis (one factor crosses it at most
+/// once, in the direction of the sign of its `yᵢ`), as in [`super::Angles`]. `None` where
+/// the product is too small to keep its precision (the lanes' magnitudes are at most about
+/// 1: `|xᵢ + i yᵢ| = ρ_a ρ_b`).
+#[inline(always)]
+fn angle_sum(y: F4, x: F4) -> Option<Real> {
+    let (y, x) = (y.to_array(), x.to_array());
+    let (mut re, mut im) = (x[0], y[0]);
+    let mut turns = 0i32;
+    for l in 1..3 {
+        let (c, s) = (x[l], y[l]);
+        let (nre, nim) = (re * c - im * s, re * s + im * c);
+        // The lower half-plane is `im < 0` or `im = −0` (where atan2 gives −π).
+        let (was_low, is_low) = (im.is_sign_negative(), nim.is_sign_negative());
+        turns += ((s > 0.0) & !was_low & is_low) as i32;
+        turns -= ((s < 0.0) & was_low & !is_low) as i32;
+        (re, im) = (nre, nim);
+    }
+    if re.abs() + im.abs() >= 1e-280 {
+        Some(im.atan2(re) + std::f64::consts::TAU * turns as Real)
+    } else {
+        None
+    }
+}
+
 /// The lanes of `v` shifted to the next edge's (lane `i` takes lane `i + 1` of edges 0–2;
 /// lane 3, the dummy edge, takes `pad`): a quantity of each edge's far vertex from that of
 /// its near vertex.
@@ -298,7 +325,8 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
     let mut m0 = c.m0.reduce_add();
     if !whole {
         // The chords' angles `Δθ = arg(d² + a b + i d (b − a))` (each within (−π, π)).
-        let theta = atan2_4(d * (b - a), live.select(d * d + a * b, one)).reduce_add();
+        let (y, x) = (d * (b - a), live.select(d * d + a * b, one));
+        let theta = angle_sum(y, x).unwrap_or_else(|| atan2_4(y, x).reduce_add());
         m0 -= K::PHI_ONE[0] * theta;
         if cross_in {
             m0 += sigma;
@@ -333,7 +361,61 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
 
 #[cfg(test)]
 mod tests {
+    use super::F4;
     use crate::kernels::{Cubic, Poly6, Quintic, Wendland2, Wendland4, Wendland6};
+
+    /// One `atan2` of the product, with the half-turns counted, is the sum of the three
+    /// lanes' `atan2`s: angles of every size and sign (sums across ±π, ±2π), magnitudes down
+    /// to 1e-90, and zeros of both signs.
+    #[test]
+    fn angle_sum_is_the_sum_of_the_angles() {
+        let mut s = 3u64;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut near_pi, mut wrapped) = (0, 0);
+        for i in 0..200_000 {
+            let mut y = [0.0; 4];
+            let mut x = [0.0; 4];
+            for l in 0..3 {
+                // Angles within (−π, π), biased towards ±π in a quarter of the cases.
+                let theta = if i % 4 == 0 {
+                    std::f64::consts::PI * (1.0 - 1e-3 * next()) * (next() - 0.5).signum()
+                } else {
+                    std::f64::consts::PI * (2.0 * next() - 1.0)
+                };
+                let m = if i % 7 == 0 {
+                    10f64.powf(-90.0 * next())
+                } else {
+                    next()
+                };
+                y[l] = m * theta.sin();
+                x[l] = m * theta.cos();
+            }
+            if i % 11 == 0 {
+                y[1] = if i % 2 == 0 { 0.0 } else { -0.0 };
+                x[1] = 0.5;
+            }
+            let want: f64 = (0..3).map(|l| y[l].atan2(x[l])).sum();
+            near_pi += usize::from(want.abs() > 2.5);
+            wrapped += usize::from(want.abs() > std::f64::consts::PI);
+            match super::angle_sum(F4::new(y), F4::new(x)) {
+                Some(got) => assert!(
+                    (got - want).abs() <= 1e-14,
+                    "lanes {y:?} {x:?}: {got} against {want}"
+                ),
+                // Only for products below the range kept.
+                None => {
+                    let m: f64 = (0..3).map(|l| y[l].hypot(x[l])).product();
+                    assert!(m < 1e-270, "declined at magnitude {m:e}");
+                }
+            }
+        }
+        assert!(near_pi > 10_000 && wrapped > 10_000, "{near_pi} {wrapped}");
+    }
 
     /// The kernels of one piece take this path; the B-splines (several zones) do not.
     #[test]
