@@ -176,10 +176,11 @@ fn chord_sums<K: Kernel, const TM: u8>(
     // ΔF = F(ρ_b) − F(ρ_a), with `F` by Horner once per vertex (F(0) = 0: no constant term):
     // lane `i` of `ρ_a` is vertex `i`'s, and `ρ_b` that of the next vertex.
     let f = if g1 {
-        let mut fa = z;
-        for k in (1..=Chord::<K, TM>::DEG).rev() {
-            fa = (fa + c[k]) * ra;
+        let mut fa = F4::splat(c[Chord::<K, TM>::DEG]);
+        for k in (1..Chord::<K, TM>::DEG).rev() {
+            fa = fa * ra + c[k];
         }
+        let fa = fa * ra;
         let a = fa.to_array();
         live & (F4::new([a[1], a[2], a[0], a[3]]) - fa)
     } else {
