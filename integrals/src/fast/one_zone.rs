@@ -348,14 +348,15 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
         out.g0 = [-(ey * c.w).reduce_add(), (ex * c.w).reduce_add()];
     }
     if terms.g1 {
-        // −Σ (d A ν⊗ν + ΔF e⊗ν) + M0 I, with e⊗ν symmetrised (the sum is symmetric).
+        // −Σ (d A ν⊗ν + ΔF e⊗ν) + M0 I, with e⊗ν symmetrised (the sum is symmetric), by the
+        // double angle of ν = (e_y, −e_x): ν⊗ν = (I − C)/2 and (e⊗ν + ν⊗e)/2 = S/2 with
+        // C = [c₂, s₂; s₂, −c₂], c₂ = e_x² − e_y², s₂ = 2 e_x e_y.
         let da = d * c.w;
-        let fe = c.f * ex;
-        out.g1 = [
-            out.m0 - (da * ey * ey + fe * ey).reduce_add(),
-            (da * ey * ex - 0.5 * c.f * (ey * ey - ex * ex)).reduce_add(),
-            out.m0 - (da * ex * ex - fe * ey).reduce_add(),
-        ];
+        let (c2, s2) = (ex * ex - ey * ey, (ex + ex) * ey);
+        let p = (0.5 * da).reduce_add();
+        let q = (0.5 * (c.f * s2 - da * c2)).reduce_add();
+        let r = (0.5 * (da * s2 + c.f * c2)).reduce_add();
+        out.g1 = [out.m0 - (p + q), r, out.m0 - (p - q)];
     }
     Some(Fast::Edges(oriented(out, area2), *u, *w))
 }
