@@ -314,7 +314,9 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
     // own distance where not.
     let ra = r.fast_min(one);
     let rb = rb.fast_min(one);
-    let (d, a, b) = (live & d, live & a, live & b);
+    // (The empty lanes need no masks: there `a = b` exactly, the clamps being monotone, and
+    // `ρ_a = ρ_b = 1` with both vertices outside, so every difference is zero; their log is
+    // masked in `chord_sums`, their angle's `x` selected below.)
     // Whether the triangle lies inside the support (every vertex inside: every edge a whole
     // chord).
     let whole = ra2.simd_le(one).to_bitmask() & 7 == 7;
