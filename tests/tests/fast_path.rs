@@ -125,6 +125,46 @@ fn fast_agrees_with_double_double_next_to_vertices_and_edges() {
     assert_agrees(0xFA57_0003, near_vertex_or_edge);
 }
 
+/// Vertices on and next to the circles where the kernels change piece (`h/3`, `h/2`, `2h/3`;
+/// the splines' fast path integrates one part per circle) and the support circle, and edges
+/// tangent to them: a relative offset of 0, ±1e-15, ±1e-9 or ±1e-3 from the radius. (Not an
+/// edge within rounding of tangent to the support circle: there the fast path's chord is
+/// decided to rounding, and may be `1e-8` long where the exact answer is zero, which the
+/// exact-zero check below does not allow; its error is far inside the tolerance.)
+fn on_or_near_a_circle(r: &mut SplitMix64) -> Config {
+    let radius = [1.0 / 3.0, 0.5, 2.0 / 3.0, 1.0][(r.unit() * 4.0) as usize % 4];
+    let offset: f64 = [0.0, 1e-15, -1e-15, 1e-9, -1e-9, 1e-3, -1e-3][(r.unit() * 7.0) as usize % 7];
+    let vertex = r.unit() < 0.5;
+    let offset = if !vertex && radius == 1.0 && offset.abs() < 1e-12 {
+        1e-9
+    } else {
+        offset
+    };
+    let rho = radius * (1.0 + offset);
+    let angle = std::f64::consts::TAU * r.unit();
+    let (c, s) = (angle.cos(), angle.sin());
+    let mut tri = random_triangle(r, [0.5, 1.0, 2.0]);
+    if vertex {
+        // A vertex on (or by) the circle.
+        tri[0] = [rho * c, rho * s];
+    } else {
+        // An edge tangent to (or by) the circle, its foot inside the edge.
+        let (t0, t1) = (0.1 + r.unit(), 0.1 + r.unit());
+        tri[0] = [rho * c + t0 * s, rho * s - t0 * c];
+        tri[1] = [rho * c - t1 * s, rho * s + t1 * c];
+    }
+    Config {
+        x: [0.0, 0.0],
+        h: 1.0,
+        tri,
+    }
+}
+
+#[test]
+fn fast_agrees_with_double_double_on_and_near_the_piece_circles() {
+    assert_agrees(0xFA57_0004, on_or_near_a_circle);
+}
+
 /// The particle exactly on an edge's line (inside the segment, beyond its ends, or on a
 /// vertex), where the kernels of one piece hand the triangle to the `Φ` form, and exactly on
 /// a vertex.

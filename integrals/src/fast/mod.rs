@@ -25,7 +25,9 @@
 //!
 //! Kernels of one piece (the Wendland functions, `poly6`) take a leaner form, [`one_zone`]:
 //! the winding number plus the chords inside the support, four sums per chord instead of
-//! eight, everything in lanes without branches.
+//! eight, everything in lanes without branches. Piecewise kernels continuous at their
+//! breakpoints (the B-splines) are sums of such one-zone parts, one per breakpoint circle
+//! ([`one_zone::fast_in_parts`]); the per-piece `Φ` form below serves the rest.
 //!
 //! # Accuracy
 //! Absolute: the terms are `O(cₖ)` and the result is their sum, so the error is a small
@@ -204,6 +206,8 @@ trait FastPlan: Kernel {
     const PSI_TABLES: [ZoneTable; ZONES] = psi_tables(Self::PHI_POLY);
     /// Whether [`one_zone`] serves `Self`.
     const ONE_ZONE: bool = one_zone::applies::<Self>();
+    /// Whether [`one_zone::fast_in_parts`] serves `Self`.
+    const IN_PARTS: bool = one_zone::applies_in_parts::<Self>();
     /// `ε · maxₚ,zone Σₖ |cₖ|` (see [`fast_error_scale`]).
     const ERROR_SCALE: Real = error_scale(Self::PHI_POLY);
 }
@@ -1242,7 +1246,10 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
         };
     }
     if <K as FastPlan>::ONE_ZONE {
-        return one_zone::fast::<K, TM>(&u, &w, area2);
+        return one_zone::fast::<one_zone::Whole<K>, TM>(&u, &w, area2);
+    }
+    if <K as FastPlan>::IN_PARTS {
+        return one_zone::fast_in_parts::<K, TM>(&u, &w, area2);
     }
     // Cheap reject: the particle beyond one edge's line by more than the support radius
     // (`σ (u × w) < −|w|`, squared, with the same margin).

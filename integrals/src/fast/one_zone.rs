@@ -1,6 +1,6 @@
-//! Kernels of one piece (one zone inside the support: the Wendland functions, `poly6`): the
-//! fast path with each edge in its own lane and no branch on how the triangle falls across
-//! the support circle.
+//! Kernels of one piece (one zone inside the support: the Wendland functions, `poly6`), and
+//! piecewise kernels as sums of such parts (the B-splines): the fast path with each edge in
+//! its own lane and no branch on how the triangle falls across the support circle.
 //!
 //! # Formula
 //! On edge `i` (signed distance `d`, abscissae `[s₀, s₁]`, direction `e`, outward normal `ν`,
@@ -26,7 +26,18 @@
 //! Random triangles cross the circle in every way, so everything is done in four lanes with
 //! selects, not branches: edge `i` in lane `i` (lane 3 is a dummy edge far away), from the
 //! clipping through the recurrence and the logs ([`super::simd::ln4`]) and angles
-//! ([`super::simd::atan2_4`]) to the rotation into the plane's frame.
+//! ([`super::simd::atan2_4`]) to the rotation into the plane's frame. The chords' angles are
+//! summed with one scalar `atan2` of their complex product ([`angle_sum`]).
+//!
+//! # Piecewise kernels in parts
+//! A kernel continuous at its breakpoints `b₀ < … < b_{Z−1} = 1`, with polynomial `P_j` in
+//! zone `j`, is `w(r) = Σ_j q_j(r) [r < b_j]` with `q_j = P_j − P_{j+1}` (`q_{Z−1} = P_{Z−1}`;
+//! the sum telescopes to `P_z` in zone `z`), and each `q_j(b_j) = 0`. In the coordinates
+//! `v = u/b_j`, part `j` is a kernel of one piece, `Q(ρ) = b_j² q_j(b_j ρ)` with
+//! `F_Q(ρ) = F_{q_j}(b_j ρ)` ([`Part`]); its primitives scale back as `M0`, `b_j M1`, `G0/b_j`,
+//! `G1`, and `M0` takes the winding number times its own disc, `2π F_Q(1)`
+//! ([`fast_in_parts`]). A cubic spline is then two one-zone evaluations instead of the
+//! eight-sum `Φ` form per annulus piece.
 //!
 //! # References
 //! R. Winchenbach, A. Kolb, N. Thuerey, "Fully Analytic Higher-Order Boundary Integrals for
@@ -46,10 +57,22 @@ use crate::math::Real;
 /// continuous at the support radius (`w(1) = Σ k cₖ = 0`, to rounding: the boundary forms of
 /// `G0` and `G1` would otherwise miss the jump).
 pub(super) const fn applies<K: Kernel>() -> bool {
-    if K::BREAKPOINTS.len() != 1 || !<K as FastPlan>::SUPPORTED {
-        return false;
-    }
-    let c = K::PHI_POLY[0][0];
+    K::BREAKPOINTS.len() == 1 && <K as FastPlan>::SUPPORTED && continuous(&<Whole<K>>::C)
+}
+
+/// Whether the sum of one-zone parts ([`Part`]) serves `K`: two or three zones, each part
+/// continuous at its radius (a kernel continuous at its breakpoints and support radius).
+pub(super) const fn applies_in_parts<K: Kernel>() -> bool {
+    let n = K::BREAKPOINTS.len();
+    (n == 2 || n == 3)
+        && <K as FastPlan>::SUPPORTED
+        && continuous(&<Part<K, 0>>::C)
+        && continuous(&<Part<K, 1>>::C)
+        && continuous(&<Part<K, 2>>::C)
+}
+
+/// `Q(1) = Σ k cₖ = 0` to rounding.
+const fn continuous(c: &[Real]) -> bool {
     let (mut w1, mut scale) = (0.0, 0.0);
     let mut k = 0;
     while k < c.len() {
@@ -74,23 +97,85 @@ struct ChordSums {
     f: F4,
 }
 
-/// The coefficients of `F` and the recurrence's plan for the primitives `TM`.
-struct Chord<K, const TM: u8>(std::marker::PhantomData<K>);
+/// One part `q(r)·[r < b]` of a kernel's radial profile, in the coordinates scaled by `1/b`
+/// (where it is a kernel of one zone, `Q(ρ) = b² q(bρ)` on the unit disc): a kernel of one
+/// piece is its own part ([`Whole`]); a piecewise kernel with zones `P₀ … P_{Z−1}` is the sum
+/// of the parts `q_j = P_j − P_{j+1}` (`q_{Z−1} = P_{Z−1}`) truncated at the breakpoints `b_j`
+/// ([`Part`]), each continuous at its own radius because the kernel is.
+pub(super) trait Piece {
+    /// The kernel (for the `Φ` form of the particle on an edge's line).
+    type K: Kernel;
+    /// The coefficients `cₖ` of `F_Q(ρ) = ∫₀^ρ r Q(r) dr = F_q(bρ)`, zero beyond the degree.
+    const C: [Real; WIDTH + 2];
+    /// `F_Q(1)`.
+    const F1: Real;
+    /// Whether the part is the whole kernel (`2π F_Q(1) = 1`).
+    const WHOLE: bool;
+}
 
-impl<K: Kernel, const TM: u8> Chord<K, TM> {
-    /// `cₖ`, zero beyond the degree.
-    const C: [Real; WIDTH + 2] = {
-        let mut c = [0.0; WIDTH + 2];
-        if !K::PHI_POLY.is_empty() {
-            let z = K::PHI_POLY[0][0];
-            let mut k = 0;
-            while k < z.len() && k < WIDTH + 2 {
-                c[k] = z[k];
-                k += 1;
-            }
+/// A kernel of one piece as its own part.
+pub(super) struct Whole<K>(std::marker::PhantomData<K>);
+
+impl<K: Kernel> Piece for Whole<K> {
+    type K = K;
+    const C: [Real; WIDTH + 2] = part_coefficients(K::PHI_POLY, &[1.0], 0);
+    const F1: Real = K::PHI_ONE[0];
+    const WHOLE: bool = true;
+}
+
+/// Part `J` of a piecewise kernel (zone `J` less zone `J + 1`, truncated at `BREAKPOINTS[J]`).
+pub(super) struct Part<K, const J: usize>(std::marker::PhantomData<K>);
+
+impl<K: Kernel, const J: usize> Piece for Part<K, J> {
+    type K = K;
+    const C: [Real; WIDTH + 2] = part_coefficients(K::PHI_POLY, K::BREAKPOINTS, J);
+    const F1: Real = {
+        let mut f = 0.0;
+        let mut k = 0;
+        while k < WIDTH + 2 {
+            f += Self::C[k];
+            k += 1;
         }
-        c
+        f
     };
+    const WHOLE: bool = false;
+}
+
+/// `F_q(bρ)` of part `j` as coefficients in `ρ`: those of `Φ_M0` in zone `j` less zone
+/// `j + 1`'s (inside the support), times `bᵏ`, without the constant. Zero for `j` beyond the
+/// zones.
+const fn part_coefficients(poly: &[[&[Real]; 4]], breaks: &[Real], j: usize) -> [Real; WIDTH + 2] {
+    let mut c = [0.0; WIDTH + 2];
+    if j >= breaks.len() || j >= poly.len() {
+        return c;
+    }
+    let b = breaks[j];
+    let (inner, outer) = (
+        poly[j][0],
+        if j + 1 < breaks.len() {
+            poly[j + 1][0]
+        } else {
+            &[]
+        },
+    );
+    let mut bk = b;
+    let mut k = 1;
+    while k < WIDTH + 2 {
+        let x = if k < inner.len() { inner[k] } else { 0.0 };
+        let y = if k < outer.len() { outer[k] } else { 0.0 };
+        c[k] = (x - y) * bk;
+        bk *= b;
+        k += 1;
+    }
+    c
+}
+
+/// The recurrence's plan for part `P` and the primitives `TM`.
+struct Chord<P, const TM: u8>(std::marker::PhantomData<P>);
+
+impl<P: Piece, const TM: u8> Chord<P, TM> {
+    /// `cₖ`, zero beyond the degree.
+    const C: [Real; WIDTH + 2] = P::C;
     const DEG: usize = {
         let mut n = 0;
         let mut k = 0;
@@ -132,7 +217,7 @@ impl<K: Kernel, const TM: u8> Chord<K, TM> {
 /// edge `i`, from vertex `i` to vertex `i + 1` (lane 3 a dummy), with `ρ_a`, `ρ_b` the
 /// vertices' distances where inside the support and 1 where clipped.
 #[inline(always)]
-fn chord_sums<K: Kernel, const TM: u8>(
+fn chord_sums<P: Piece, const TM: u8>(
     live: F4,
     d: F4,
     sa: F4,
@@ -141,12 +226,12 @@ fn chord_sums<K: Kernel, const TM: u8>(
     rb: F4,
 ) -> ChordSums {
     let terms = terms_of(TM);
-    let c = &Chord::<K, TM>::C;
-    let steps = Chord::<K, TM>::STEPS;
+    let c = &Chord::<P, TM>::C;
+    let steps = Chord::<P, TM>::STEPS;
     let (g0, g1) = (terms.g0 || terms.g1, terms.g1);
     let z = F4::splat(0.0);
     let d2 = d * d;
-    let lg = if Chord::<K, TM>::LOG {
+    let lg = if Chord::<P, TM>::LOG {
         // (Empty lanes: zero, whatever their `ρ`.)
         live & delta_log4(d2, sa, ra, sb, rb)
     } else {
@@ -159,11 +244,7 @@ fn chord_sums<K: Kernel, const TM: u8>(
         let b = BETA[t];
         mac(&mut m0, c[t + 1] * b, j1);
         if terms.m1 {
-            let c1 = if t == 1 {
-                c[0] - K::PHI_ONE[0]
-            } else {
-                c[t - 1]
-            };
+            let c1 = if t == 1 { c[0] - P::F1 } else { c[t - 1] };
             mac(&mut m1, c1 * b, j1);
         }
         if g0 {
@@ -176,8 +257,8 @@ fn chord_sums<K: Kernel, const TM: u8>(
     // ΔF = F(ρ_b) − F(ρ_a), with `F` by Horner once per vertex (F(0) = 0: no constant term):
     // lane `i` of `ρ_a` is vertex `i`'s, and `ρ_b` that of the next vertex.
     let f = if g1 {
-        let mut fa = F4::splat(c[Chord::<K, TM>::DEG]);
-        for k in (1..Chord::<K, TM>::DEG).rev() {
+        let mut fa = F4::splat(c[Chord::<P, TM>::DEG]);
+        for k in (1..Chord::<P, TM>::DEG).rev() {
             fa = fa * ra + c[k];
         }
         let fa = fa * ra;
@@ -230,12 +311,14 @@ fn next_vertex(v: F4, pad: Real) -> F4 {
     F4::new([a[1], a[2], a[0], pad])
 }
 
-/// The fast path for a kernel of one piece ([`applies`]), after [`super::fast_or_none`]'s
-/// input checks: vertices `u` and edge vectors `w` in normalised coordinates, `area2` their
-/// (non-zero) doubled signed area. `None` hands small elements and slivers to the general path
-/// ([`super::needs_direct_forms`]), as [`super::fast_or_none`] does.
+/// The fast path for part `P`: a kernel of one piece ([`applies`]) or one part of a
+/// piecewise kernel ([`fast_in_parts`], in its scaled coordinates), after
+/// [`super::fast_or_none`]'s input checks: vertices `u` and edge vectors `w` in normalised
+/// coordinates, `area2` their (non-zero) doubled signed area. `None` hands small elements and
+/// slivers to the general path ([`super::needs_direct_forms`]), as [`super::fast_or_none`]
+/// does, and a part's particle on an edge's line too.
 #[inline(always)]
-pub(super) fn fast<K: Kernel, const TM: u8>(
+pub(super) fn fast<P: Piece, const TM: u8>(
     u: &[V2<Real>; 3],
     w: &[V2<Real>; 3],
     area2: Real,
@@ -307,7 +390,11 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
     }
     if (live & (cr * cr).simd_le(F4::splat(1e-280) * l2)).any() {
         // The particle on an edge's line across the support: the Φ form.
-        let p = super::edges3::<K, TM, false>(u, w);
+        if !P::WHOLE {
+            // (A part's coordinates are scaled: the general path.)
+            return None;
+        }
+        let p = super::edges3::<P::K, TM, false>(u, w);
         return Some(Fast::Edges(oriented(p, area2), *u, *w));
     }
     // ρ at the chords' ends: 1 where clipped (the vertex outside the support), the vertex's
@@ -320,7 +407,7 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
     // Whether the triangle lies inside the support (every vertex inside: every edge a whole
     // chord).
     let whole = ra2.simd_le(one).to_bitmask() & 7 == 7;
-    let c = chord_sums::<K, TM>(live, d, a, ra, b, rb);
+    let c = chord_sums::<P, TM>(live, d, a, ra, b, rb);
     // M0: Ψ's constant `−F(1)` times the chords' angles, plus the winding number σ times the
     // whole disc (`M0 = 1`), in the edges' orientation. For a triangle inside the support
     // the angles are the whole turn `2πn` and `2π F(1) = 1`: the two cancel exactly, and are
@@ -330,9 +417,14 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
         // The chords' angles `Δθ = arg(d² + a b + i d (b − a))` (each within (−π, π)).
         let (y, x) = (d * (b - a), live.select(d * d + a * b, one));
         let theta = angle_sum(y, x).unwrap_or_else(|| atan2_4(y, x).reduce_add());
-        m0 -= K::PHI_ONE[0] * theta;
+        m0 -= P::F1 * theta;
         if cross_in {
-            m0 += sigma;
+            // (2π F(1) = 1 for the whole kernel, exactly as declared.)
+            m0 += if P::WHOLE {
+                sigma
+            } else {
+                sigma * std::f64::consts::TAU * P::F1
+            };
         }
     }
     let mut out = Primitives {
@@ -361,6 +453,80 @@ pub(super) fn fast<K: Kernel, const TM: u8>(
         out.g1 = [out.m0 - (p + q), r, out.m0 - (p - q)];
     }
     Some(Fast::Edges(oriented(out, area2), *u, *w))
+}
+
+/// The fast path for a piecewise kernel as the sum of its one-zone parts ([`Part`],
+/// [`applies_in_parts`]): part `j` by [`fast`] in the coordinates scaled by `1/b_j`, its
+/// primitives scaled back (`M0`, `G1` unchanged, `M1` by `b_j`, `G0` by `1/b_j`). The outer part
+/// decides the triangles that miss the support or hold all of it.
+#[inline(always)]
+pub(super) fn fast_in_parts<K: Kernel, const TM: u8>(
+    u: &[V2<Real>; 3],
+    w: &[V2<Real>; 3],
+    area2: Real,
+) -> Option<Fast> {
+    let n = K::BREAKPOINTS.len();
+    let mut sum = Primitives {
+        m0: 0.0,
+        m1: [0.0; 2],
+        g0: [0.0; 2],
+        g1: [0.0; 3],
+    };
+    // Outer part first (j = n − 1, b = 1: no scaling).
+    let outer = if n == 3 {
+        part::<Part<K, 2>, TM>(u, w, area2, 1.0, &mut sum)?
+    } else {
+        part::<Part<K, 1>, TM>(u, w, area2, 1.0, &mut sum)?
+    };
+    match outer {
+        Fast::Zero => return Some(Fast::Zero),
+        Fast::Disc(..) => return Some(Fast::Disc(*u, *w)),
+        Fast::Edges(..) => {}
+    }
+    part::<Part<K, 0>, TM>(u, w, area2, K::BREAKPOINTS[0], &mut sum)?;
+    if n == 3 {
+        part::<Part<K, 1>, TM>(u, w, area2, K::BREAKPOINTS[1], &mut sum)?;
+    }
+    Some(Fast::Edges(sum, *u, *w))
+}
+
+/// Adds part `P` at radius `b` to `sum` (the orientation applied); its [`Fast`] tells how the
+/// triangle meets the part's disc.
+#[inline(always)]
+fn part<P: Piece, const TM: u8>(
+    u: &[V2<Real>; 3],
+    w: &[V2<Real>; 3],
+    area2: Real,
+    b: Real,
+    sum: &mut Primitives<Real>,
+) -> Option<Fast> {
+    let ib = 1.0 / b;
+    let (us, ws) = (
+        u.map(|v| [v[0] * ib, v[1] * ib]),
+        w.map(|v| [v[0] * ib, v[1] * ib]),
+    );
+    let out = fast::<P, TM>(&us, &ws, area2 * ib * ib)?;
+    match &out {
+        Fast::Zero => {}
+        Fast::Disc(..) => {
+            // The whole disc of the part: M0 = 2π F_Q(1), G1 = M0 I (Q(1) = 0).
+            let m0 = std::f64::consts::TAU * P::F1;
+            sum.m0 += m0;
+            sum.g1[0] += m0;
+            sum.g1[2] += m0;
+        }
+        Fast::Edges(p, ..) => {
+            sum.m0 += p.m0;
+            for c in 0..2 {
+                sum.m1[c] += b * p.m1[c];
+                sum.g0[c] += ib * p.g0[c];
+            }
+            for c in 0..3 {
+                sum.g1[c] += p.g1[c];
+            }
+        }
+    }
+    Some(out)
 }
 
 #[cfg(test)]
@@ -430,5 +596,9 @@ mod tests {
         assert!(super::applies::<Poly6>());
         assert!(!super::applies::<Cubic>());
         assert!(!super::applies::<Quintic>());
+        // The splines (two and three zones) as sums of one-zone parts.
+        assert!(super::applies_in_parts::<Cubic>());
+        assert!(super::applies_in_parts::<Quintic>());
+        assert!(!super::applies_in_parts::<Wendland4>());
     }
 }
