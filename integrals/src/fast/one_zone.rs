@@ -296,7 +296,7 @@ fn angle_sum(y: F4, x: F4) -> Option<Real> {
         (re, im) = (nre, nim);
     }
     if re.abs() + im.abs() >= 1e-280 {
-        Some(im.atan2(re) + std::f64::consts::TAU * turns as Real)
+        Some(super::simd::atan2_1(im, re) + std::f64::consts::TAU * turns as Real)
     } else {
         None
     }

@@ -55,6 +55,51 @@ pub(super) fn ln4(x: F4) -> F4 {
     k * LN2_HI - ((hfsq - (s * (hfsq + r) + k * LN2_LO)) - f)
 }
 
+/// Cephes' `atan` rational form on `|z| ≤ 0.66` ([`atan2_4`], [`atan2_1`]).
+#[allow(clippy::excessive_precision)]
+const ATAN_P: [f64; 5] = [
+    -6.485_021_904_942_025_371_773e1,
+    -1.228_866_684_490_136_173_410e2,
+    -7.500_855_792_314_704_667_340e1,
+    -1.615_753_718_733_365_076_637e1,
+    -8.750_608_600_031_904_122_785e-1,
+];
+#[allow(clippy::excessive_precision)]
+const ATAN_Q: [f64; 5] = [
+    1.945_506_571_482_613_964_425e2,
+    4.853_903_996_359_136_964_868e2,
+    4.328_810_604_912_902_668_951e2,
+    1.650_270_098_316_988_542_046e2,
+    2.485_846_490_142_306_297_962e1,
+];
+/// The low part of π/4 (Cephes' MOREBITS/2).
+#[allow(clippy::excessive_precision)]
+const ATAN_MORE_BITS_O2: f64 = 6.123_233_995_736_765_886_130e-17 * 0.5;
+
+/// `atan2(y, x)` for one pair, finite and not both zero: [`atan2_4`]'s arithmetic on `f64`,
+/// its selects as products with 0 or 1 (exact), so that it has no branch (how random chords'
+/// products fall is not predictable; `std`'s `atan2` branches on it, and costs up to 30 ns
+/// more per triangle where the branches are not learnt).
+#[inline(always)]
+pub(super) fn atan2_1(y: f64, x: f64) -> f64 {
+    let (p, q) = (ATAN_P, ATAN_Q);
+    let flag = |c: bool| f64::from(u8::from(c));
+    let (ax, ay) = (x.abs(), y.abs());
+    let swap = flag(ay > ax);
+    let (num, den) = (ax.min(ay), ax.max(ay));
+    let mid = flag(num >= 0.66 * den);
+    let z = (num - mid * den) / (den + mid * num);
+    let zz = z * z;
+    let pz = (((p[4] * zz + p[3]) * zz + p[2]) * zz + p[1]) * zz + p[0];
+    let qz = ((((zz + q[4]) * zz + q[3]) * zz + q[2]) * zz + q[1]) * zz + q[0];
+    let r = (pz / qz) * (z * zz) + z;
+    let r = (r + mid * ATAN_MORE_BITS_O2) + mid * std::f64::consts::FRAC_PI_4;
+    let r = swap * std::f64::consts::FRAC_PI_2 + (1.0 - 2.0 * swap) * r;
+    let neg = flag(x < 0.0);
+    let r = neg * std::f64::consts::PI + (1.0 - 2.0 * neg) * r;
+    r.copysign(y)
+}
+
 /// `atan2(y, x)` in lanes, for finite lanes that are not both zero (the chords' angles):
 /// Cephes' `atan` (S. L. Moshier) as arranged in Agner Fog's vector class library — fold into
 /// the first octant, `z = t` or `(t − 1)/(t + 1)` for `t = min/max ≥ 0.66` (plus `π/4`; one
@@ -62,25 +107,8 @@ pub(super) fn ln4(x: F4) -> F4 {
 /// rational minimax form on `|z| ≤ 0.66`, unfold — with selects only, within `2ε max(1, |θ|)`
 /// of `std`'s. (`std`'s `atan2` is correctly rounded and about four times slower; `wide`'s
 /// handles infinities with 64-bit integer operations that SSE2 lacks.)
-#[allow(clippy::excessive_precision)]
 #[inline(always)]
 pub(super) fn atan2_4(y: F4, x: F4) -> F4 {
-    const P: [f64; 5] = [
-        -6.485_021_904_942_025_371_773e1,
-        -1.228_866_684_490_136_173_410e2,
-        -7.500_855_792_314_704_667_340e1,
-        -1.615_753_718_733_365_076_637e1,
-        -8.750_608_600_031_904_122_785e-1,
-    ];
-    const Q: [f64; 5] = [
-        1.945_506_571_482_613_964_425e2,
-        4.853_903_996_359_136_964_868e2,
-        4.328_810_604_912_902_668_951e2,
-        1.650_270_098_316_988_542_046e2,
-        2.485_846_490_142_306_297_962e1,
-    ];
-    // The low part of π/4 (Cephes' MOREBITS/2).
-    const MORE_BITS_O2: f64 = 6.123_233_995_736_765_886_130e-17 * 0.5;
     let zero = F4::splat(0.0);
     let (ax, ay) = (x.abs(), y.abs());
     let swap = ay.simd_gt(ax);
@@ -91,11 +119,13 @@ pub(super) fn atan2_4(y: F4, x: F4) -> F4 {
     let mid = num.simd_ge(F4::splat(0.66) * den);
     let z = (num - (mid & den)) / (den + (mid & num));
     let zz = z * z;
-    let p = (((P[4] * zz + P[3]) * zz + P[2]) * zz + P[1]) * zz + P[0];
-    let q = ((((zz + Q[4]) * zz + Q[3]) * zz + Q[2]) * zz + Q[1]) * zz + Q[0];
+    let (pc, qc) = (ATAN_P, ATAN_Q);
+    let p = (((pc[4] * zz + pc[3]) * zz + pc[2]) * zz + pc[1]) * zz + pc[0];
+    let q = ((((zz + qc[4]) * zz + qc[3]) * zz + qc[2]) * zz + qc[1]) * zz + qc[0];
     let r = (p / q) * (z * zz) + z;
     // (The low part first: added to π/4 it would round away.)
-    let r = (r + (mid & F4::splat(MORE_BITS_O2))) + (mid & F4::splat(std::f64::consts::FRAC_PI_4));
+    let r =
+        (r + (mid & F4::splat(ATAN_MORE_BITS_O2))) + (mid & F4::splat(std::f64::consts::FRAC_PI_4));
     let r = swap.select(std::f64::consts::FRAC_PI_2 - r, r);
     let r = x.simd_lt(zero).select(std::f64::consts::PI - r, r);
     // r ∈ [0, π]: y's sign bit onto it (`−0` as `std`: `atan2(−0, −1) = −π`).
@@ -172,7 +202,7 @@ mod tests {
     /// `d² + ab` run from about 1e-280 to 1): within two ulps of `std`'s (absolute, of the
     /// larger of the angle and 1, since the result is added to other angles).
     #[test]
-    fn atan2_4_is_within_two_ulps_of_std() {
+    fn atan2_4_and_atan2_1_are_within_two_ulps_of_std() {
         let mut s = 11;
         for i in 0..200_000 {
             let mut pick = || {
@@ -190,6 +220,9 @@ mod tests {
                 let want = y[k].atan2(x[k]);
                 let tol = 2.0 * f64::EPSILON * want.abs().max(1.0);
                 assert!((t[k] - want).abs() <= tol, "atan2({:e}, {:e})", y[k], x[k]);
+                // The scalar form: the same arithmetic.
+                let one = super::atan2_1(y[k], x[k]);
+                assert!((one - want).abs() <= tol, "atan2_1({:e}, {:e})", y[k], x[k]);
             }
         }
         let axes = super::atan2_4(
@@ -198,11 +231,22 @@ mod tests {
         );
         let pi = std::f64::consts::PI;
         assert_eq!(axes.to_array(), [0.0, pi / 2.0, pi, -pi / 2.0]);
+        let axes1 =
+            [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)].map(|(y, x)| super::atan2_1(y, x));
+        assert_eq!(axes1, [0.0, pi / 2.0, pi, -pi / 2.0]);
         // The sign of a zero `y` as in `std`.
         let (ys, xs) = ([-0.0, -0.0, 0.0, -0.0], [1.0, -1.0, -1.0, 0.5]);
         let zeros = super::atan2_4(F4::new(ys), F4::new(xs)).to_array();
         for l in 0..4 {
             let want = f64::atan2(ys[l], xs[l]);
+            let one = super::atan2_1(ys[l], xs[l]);
+            assert_eq!(
+                one.to_bits(),
+                want.to_bits(),
+                "atan2_1({}, {})",
+                ys[l],
+                xs[l]
+            );
             assert_eq!(
                 zeros[l].to_bits(),
                 want.to_bits(),
