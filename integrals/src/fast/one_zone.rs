@@ -323,7 +323,37 @@ pub(super) fn fast<P: Piece, const TM: u8>(
     w: &[V2<Real>; 3],
     area2: Real,
 ) -> Option<Fast> {
-    let terms = terms_of(TM);
+    let g = edge_lanes(u, w, area2, 2.0)?;
+    chords::<P, TM>(&g, u, w, area2, 1.0)
+}
+
+/// A triangle's edges in lanes, at the support radius: what [`chords`] needs at any radius.
+/// Edge `i` in lane `i` (lane 3: the edge from (0, 2) to (1, 2), beyond the support).
+#[derive(Clone, Copy)]
+struct EdgeLanes {
+    /// `|u|` at each edge's first and second vertex, and its square at the first.
+    r: F4,
+    rb: F4,
+    ra2: F4,
+    /// `|w|²`, `1/|w|`, and the edge direction `e = w/|w|`.
+    l2: F4,
+    il: F4,
+    ex: F4,
+    ey: F4,
+    /// `u × w` (from the vertex nearer the particle) and the vertices' abscissae `u·w/|w|`.
+    cr: F4,
+    s0: F4,
+    s1: F4,
+    /// The orientation, and whether the particle is inside the triangle.
+    sigma: Real,
+    cross_in: bool,
+}
+
+/// [`EdgeLanes`] of the triangle `u`, `w` (doubled signed area `area2`); the cross products
+/// exact where a coordinate exceeds `far` (`None` for an edge whose squared length
+/// underflows).
+#[inline(always)]
+fn edge_lanes(u: &[V2<Real>; 3], w: &[V2<Real>; 3], area2: Real, far: Real) -> Option<EdgeLanes> {
     let sigma = area2.signum();
     // Lane 3: the edge from (0, 2) to (1, 2), beyond the support.
     let px = F4::new([u[0][0], u[1][0], u[2][0], 0.0]);
@@ -352,7 +382,7 @@ pub(super) fn fast<P: Piece, const TM: u8>(
     // exact differences of rounded products (as in `super::edge`).
     let near_a = ra2.simd_le(rb2);
     let (nx, ny) = (near_a.select(px, qx), near_a.select(py, qy));
-    let far = u.iter().flatten().fold(false, |f, c| f | (c.abs() > 2.0));
+    let far = u.iter().flatten().fold(false, |f, c| f | (c.abs() > far));
     let cr = if far {
         let (nxa, nya, vxa, vya) = (nx.to_array(), ny.to_array(), vx.to_array(), vy.to_array());
         F4::new(std::array::from_fn(|l| {
@@ -361,12 +391,43 @@ pub(super) fn fast<P: Piece, const TM: u8>(
     } else {
         nx * vy - ny * vx
     };
-    let d = cr * il;
     let s0 = (px * vx + py * vy) * il;
     let s1 = (qx * vx + qy * vy) * il;
+    let cross_in = (F4::splat(sigma) * cr).simd_gt(F4::splat(0.0)).to_bitmask() & 7 == 7;
+    Some(EdgeLanes {
+        r,
+        rb,
+        ra2,
+        l2,
+        il,
+        ex: vx * il,
+        ey: vy * il,
+        cr,
+        s0,
+        s1,
+        sigma,
+        cross_in,
+    })
+}
+
+/// The chords of the edges `g` inside the circle of radius `b` (`ib = 1/b`), for part `P`
+/// (in its coordinates `u/b`: `area2` is theirs); `u`, `w` as given to [`fast`].
+#[inline(always)]
+fn chords<P: Piece, const TM: u8>(
+    g: &EdgeLanes,
+    u: &[V2<Real>; 3],
+    w: &[V2<Real>; 3],
+    area2: Real,
+    ib: Real,
+) -> Option<Fast> {
+    let terms = terms_of(TM);
+    let (sigma, cross_in, l2, il) = (g.sigma, g.cross_in, g.l2, g.il);
+    // (Exact at the support radius, `ib = 1`.)
+    let cr = g.cr * ib;
+    let (s0, s1, r, rb, ra2) = (g.s0 * ib, g.s1 * ib, g.r * ib, g.rb * ib, g.ra2 * (ib * ib));
+    let d = cr * il;
     let zero = F4::splat(0.0);
     let one = F4::splat(1.0);
-    let cross_in = (F4::splat(sigma) * cr).simd_gt(zero).to_bitmask() & 7 == 7;
     // The chords.
     // t = √(1 − d²) = √(|w|² − (u × w)²)/|w|: the square root does not wait for 1/|w|.
     let t = (l2 - cr * cr).fast_max(zero).sqrt() * il;
@@ -385,7 +446,8 @@ pub(super) fn fast<P: Piece, const TM: u8>(
     // sent to the direct forms a little more often, never less.)
     let (l2a, ra2a) = (l2.to_array(), ra2.to_array());
     let r2_min = lo(lo(ra2a[0], ra2a[1]), ra2a[2]);
-    if needs_direct_forms(hi(hi(l2a[0], l2a[1]), l2a[2]), r2_min, area2) {
+    let l2_max = hi(hi(l2a[0], l2a[1]), l2a[2]) * (ib * ib);
+    if needs_direct_forms(l2_max, r2_min, area2) {
         return None;
     }
     if (live & (cr * cr).simd_le(F4::splat(1e-280) * l2)).any() {
@@ -434,7 +496,7 @@ pub(super) fn fast<P: Piece, const TM: u8>(
         g1: [0.0; 3],
     };
     // Into the plane's frame: e = w/|w|, ν = (e_y, −e_x).
-    let (ex, ey) = (vx * il, vy * il);
+    let (ex, ey) = (g.ex, g.ey);
     if terms.m1 {
         out.m1 = [(ey * c.m1).reduce_add(), -(ex * c.m1).reduce_add()];
     }
@@ -456,7 +518,8 @@ pub(super) fn fast<P: Piece, const TM: u8>(
 }
 
 /// The fast path for a piecewise kernel as the sum of its one-zone parts ([`Part`],
-/// [`applies_in_parts`]): part `j` by [`fast`] in the coordinates scaled by `1/b_j`, its
+/// [`applies_in_parts`]): the edges' lanes once ([`edge_lanes`]), part `j`'s chords by
+/// [`chords`] in the coordinates scaled by `1/b_j` (the lanes scaled, not recomputed), its
 /// primitives scaled back (`M0`, `G1` unchanged, `M1` by `b_j`, `G0` by `1/b_j`). The outer part
 /// decides the triangles that miss the support or hold all of it.
 #[inline(always)]
@@ -472,20 +535,22 @@ pub(super) fn fast_in_parts<K: Kernel, const TM: u8>(
         g0: [0.0; 2],
         g1: [0.0; 3],
     };
-    // Outer part first (j = n − 1, b = 1: no scaling).
+    // The edges once (the cross products exact from the inner radius's `2b`); the outer part
+    // first (j = n − 1, b = 1: no scaling).
+    let g = edge_lanes(u, w, area2, 2.0 * K::BREAKPOINTS[0])?;
     let outer = if n == 3 {
-        part::<Part<K, 2>, TM>(u, w, area2, 1.0, &mut sum)?
+        part::<Part<K, 2>, TM>(&g, u, w, area2, 1.0, &mut sum)?
     } else {
-        part::<Part<K, 1>, TM>(u, w, area2, 1.0, &mut sum)?
+        part::<Part<K, 1>, TM>(&g, u, w, area2, 1.0, &mut sum)?
     };
     match outer {
         Fast::Zero => return Some(Fast::Zero),
         Fast::Disc(..) => return Some(Fast::Disc(*u, *w)),
         Fast::Edges(..) => {}
     }
-    part::<Part<K, 0>, TM>(u, w, area2, K::BREAKPOINTS[0], &mut sum)?;
+    part::<Part<K, 0>, TM>(&g, u, w, area2, K::BREAKPOINTS[0], &mut sum)?;
     if n == 3 {
-        part::<Part<K, 1>, TM>(u, w, area2, K::BREAKPOINTS[1], &mut sum)?;
+        part::<Part<K, 1>, TM>(&g, u, w, area2, K::BREAKPOINTS[1], &mut sum)?;
     }
     Some(Fast::Edges(sum, *u, *w))
 }
@@ -494,6 +559,7 @@ pub(super) fn fast_in_parts<K: Kernel, const TM: u8>(
 /// triangle meets the part's disc.
 #[inline(always)]
 fn part<P: Piece, const TM: u8>(
+    g: &EdgeLanes,
     u: &[V2<Real>; 3],
     w: &[V2<Real>; 3],
     area2: Real,
@@ -501,11 +567,7 @@ fn part<P: Piece, const TM: u8>(
     sum: &mut Primitives<Real>,
 ) -> Option<Fast> {
     let ib = 1.0 / b;
-    let (us, ws) = (
-        u.map(|v| [v[0] * ib, v[1] * ib]),
-        w.map(|v| [v[0] * ib, v[1] * ib]),
-    );
-    let out = fast::<P, TM>(&us, &ws, area2 * ib * ib)?;
+    let out = chords::<P, TM>(g, u, w, area2 * ib * ib, ib)?;
     match &out {
         Fast::Zero => {}
         Fast::Disc(..) => {
