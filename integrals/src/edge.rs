@@ -80,7 +80,8 @@ pub struct Primitives<T> {
 }
 
 impl<T: Scalar> Primitives<T> {
-    fn zero() -> Self {
+    /// All zero.
+    pub(crate) fn zero() -> Self {
         let z = T::from_f64(0.0);
         Primitives {
             m0: z,

@@ -340,13 +340,7 @@ impl Angles {
         let (c, s) = (d * d + a.s * b.s, d * (b.s - a.s));
         let (re, im) = (self.re[zone], self.im[zone]);
         let (mut nre, mut nim) = (re * c - im * s, re * s + im * c);
-        // The lower half-plane is `im < 0` or `im = −0` (where atan2 gives −π).
-        let (was_low, is_low) = (im.is_sign_negative(), nim.is_sign_negative());
-        if s > 0.0 && !was_low && is_low {
-            self.turns[zone] += 1;
-        } else if s < 0.0 && was_low && !is_low {
-            self.turns[zone] -= 1;
-        }
+        self.turns[zone] += half_turn(s, im, nim);
         // Keep the product's magnitude in range (|c + is| = ρ_a ρ_b can be ~1e300).
         let m = nre.abs() + nim.abs();
         if !(1e-150..=1e150).contains(&m) {
@@ -364,6 +358,16 @@ impl Angles {
         let tau = 2.0 * std::f64::consts::PI;
         self.im[zone].atan2(self.re[zone]) + tau * self.turns[zone] as Real
     }
+}
+
+/// The whole turns gained as a product of angles moves from imaginary part `im` to `nim`
+/// through a factor of angle within (−π, π) and imaginary part `s`: `+1` where it crosses the
+/// negative real axis upwards in angle (`s > 0`, upper to lower half-plane), `−1` the other
+/// way. The lower half-plane is `im < 0` or `im = −0` (where atan2 gives −π). No branch.
+#[inline(always)]
+fn half_turn(s: Real, im: Real, nim: Real) -> i32 {
+    let (was_low, is_low) = (im.is_sign_negative(), nim.is_sign_negative());
+    i32::from((s > 0.0) & !was_low & is_low) - i32::from((s < 0.0) & was_low & !is_low)
 }
 
 /// One end of a piece: abscissa `s`, `ρ = √(d² + s²)`.
@@ -1048,12 +1052,7 @@ fn finish<K: Kernel, const TM: u8, const PSI: bool>(
     angles: &Angles,
 ) -> Primitives<Real> {
     let terms = terms_of(TM);
-    let mut out = Primitives {
-        m0: 0.0,
-        m1: [0.0; 2],
-        g0: [0.0; 2],
-        g1: [0.0; 3],
-    };
+    let mut out = Primitives::zero();
     for (acc, dir) in acc.iter().zip(dirs) {
         let Some(e) = *dir else {
             continue;

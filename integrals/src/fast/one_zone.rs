@@ -46,8 +46,8 @@
 
 use super::simd::atan2_4;
 use super::{
-    cross_exact, delta_log4, hi, lo, mac, needs_direct_forms, oriented, recurrence, terms_of, Fast,
-    FastPlan, BETA, F4, WIDTH,
+    cross_exact, delta_log4, half_turn, hi, lo, mac, needs_direct_forms, oriented, recurrence,
+    terms_of, Fast, FastPlan, BETA, F4, WIDTH,
 };
 use crate::edge::{Primitives, V2};
 use crate::kernel::Kernel;
@@ -262,8 +262,7 @@ fn chord_sums<P: Piece, const TM: u8>(
             fa = fa * ra + c[k];
         }
         let fa = fa * ra;
-        let a = fa.to_array();
-        live & (F4::new([a[1], a[2], a[0], a[3]]) - fa)
+        live & (next_vertex(fa, fa.to_array()[3]) - fa)
     } else {
         z
     };
@@ -289,10 +288,7 @@ fn angle_sum(y: F4, x: F4) -> Option<Real> {
     for l in 1..3 {
         let (c, s) = (x[l], y[l]);
         let (nre, nim) = (re * c - im * s, re * s + im * c);
-        // The lower half-plane is `im < 0` or `im = −0` (where atan2 gives −π).
-        let (was_low, is_low) = (im.is_sign_negative(), nim.is_sign_negative());
-        turns += ((s > 0.0) & !was_low & is_low) as i32;
-        turns -= ((s < 0.0) & was_low & !is_low) as i32;
+        turns += half_turn(s, im, nim);
         (re, im) = (nre, nim);
     }
     if re.abs() + im.abs() >= 1e-280 {
@@ -344,8 +340,7 @@ struct EdgeLanes {
     cr: F4,
     s0: F4,
     s1: F4,
-    /// The orientation, and whether the particle is inside the triangle.
-    sigma: Real,
+    /// Whether the particle is inside the triangle.
     cross_in: bool,
 }
 
@@ -405,7 +400,6 @@ fn edge_lanes(u: &[V2<Real>; 3], w: &[V2<Real>; 3], area2: Real, far: Real) -> O
         cr,
         s0,
         s1,
-        sigma,
         cross_in,
     })
 }
@@ -421,7 +415,7 @@ fn chords<P: Piece, const TM: u8>(
     ib: Real,
 ) -> Option<Fast> {
     let terms = terms_of(TM);
-    let (sigma, cross_in, l2, il) = (g.sigma, g.cross_in, g.l2, g.il);
+    let (sigma, cross_in, l2, il) = (area2.signum(), g.cross_in, g.l2, g.il);
     // (Exact at the support radius, `ib = 1`.)
     let cr = g.cr * ib;
     let (s0, s1, r, rb, ra2) = (g.s0 * ib, g.s1 * ib, g.r * ib, g.rb * ib, g.ra2 * (ib * ib));
@@ -491,9 +485,7 @@ fn chords<P: Piece, const TM: u8>(
     }
     let mut out = Primitives {
         m0,
-        m1: [0.0; 2],
-        g0: [0.0; 2],
-        g1: [0.0; 3],
+        ..Primitives::zero()
     };
     // Into the plane's frame: e = w/|w|, ν = (e_y, −e_x).
     let (ex, ey) = (g.ex, g.ey);
@@ -529,12 +521,7 @@ pub(super) fn fast_in_parts<K: Kernel, const TM: u8>(
     area2: Real,
 ) -> Option<Fast> {
     let n = K::BREAKPOINTS.len();
-    let mut sum = Primitives {
-        m0: 0.0,
-        m1: [0.0; 2],
-        g0: [0.0; 2],
-        g1: [0.0; 3],
-    };
+    let mut sum = Primitives::zero();
     // The edges once (the cross products exact from the inner radius's `2b`); the outer part
     // first (j = n − 1, b = 1: no scaling).
     let g = edge_lanes(u, w, area2, 2.0 * K::BREAKPOINTS[0])?;
