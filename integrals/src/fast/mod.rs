@@ -446,7 +446,7 @@ fn delta_log4(d2: F4, sa: F4, ra: F4, sb: F4, rb: F4) -> F4 {
     let (up, down) = (sb + rb, ra - sa);
     let num = pos.select(up, neg.select(down, up * down));
     let den = pos.select(sa + ra, neg.select(rb - sb, d2));
-    simd::ln4(num / den)
+    simd::ln_ratio4(num, den)
 }
 
 /// The polynomial part (powers `m ≥ −1`) of the integrals over [`LANES`] pieces of zone `Z`

@@ -25,7 +25,7 @@
 //!
 //! Random triangles cross the circle in every way, so everything is done in four lanes with
 //! selects, not branches: edge `i` in lane `i` (lane 3 is a dummy edge far away), from the
-//! clipping through the recurrence and the logs ([`super::simd::ln4`]) and angles
+//! clipping through the recurrence and the logs ([`super::simd::ln_ratio4`]) and angles
 //! ([`super::simd::atan2_4`]) to the rotation into the plane's frame. The chords' angles are
 //! summed with one scalar `atan2` of their complex product ([`angle_sum`]).
 //!

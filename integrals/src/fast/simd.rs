@@ -5,7 +5,7 @@
 //! `unsafe` (which this workspace forbids) and without run-time feature detection.
 //!
 //! Arithmetic is the IEEE operation lane by lane (`wide` fuses nothing unless asked to with
-//! `mul_add`, which this crate does not call). [`ln4`] is fdlibm's `log` in lanes: `wide`'s own
+//! `mul_add`, which this crate does not call). [`ln_ratio4`] is fdlibm's `log` in lanes: `wide`'s own
 //! `ln` emulates 64-bit integer comparisons lane by lane on SSE2 and costs more than three
 //! calls of `std`'s.
 
@@ -14,14 +14,18 @@ use wide::u64x4;
 
 pub(super) type F4 = wide::f64x4;
 
-/// `ln x` for positive, finite, normal lanes (the fast path's ratios `(b + ρ_b)/(a + ρ_a)`):
-/// fdlibm's `e_log.c` (Sun Microsystems, 1993) in lanes, within one ulp. `x = m 2ᵏ` with
-/// `m ∈ [√½, √2)`, `f = m − 1`, `s = f/(2 + f)`, `ln m = f − s(f − R(s²))` in the form
-/// `f − (f²/2 − s(f²/2 + R))` with fdlibm's minimax `R`, and `k ln 2` in two parts.
+/// `ln(n/d)` for positive, finite, normal lanes `n`, `d` (the fast path's ratios
+/// `(b + ρ_b)/(a + ρ_a)`), with one division: fdlibm's `e_log.c` (Sun Microsystems, 1993) in
+/// lanes, on the ratio of the mantissas. `n = mₙ 2^kₙ`, `d = m_d 2^k_d` with `mₙ, m_d ∈ [1, 2)`;
+/// `mₙ` halved or doubled so that `m = mₙ/m_d ∈ [√½, √2)` (exactly), `k` the difference of the
+/// exponents; then `s = (mₙ − m_d)/(mₙ + m_d)` (the difference exact: Sterbenz), and
+/// `ln m = 2s + s R(s²)` with fdlibm's minimax `R`, `k ln 2` in two parts. Within two ulps of
+/// `ln(n/d)` — and more accurate than `ln` of the rounded quotient for ratios near 1 (short
+/// pieces), whose rounding is an absolute `ε` in the log.
 // (The coefficients as fdlibm and Cephes publish them.)
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
-pub(super) fn ln4(x: F4) -> F4 {
+pub(super) fn ln_ratio4(n: F4, d: F4) -> F4 {
     const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
     const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
     const LG: [f64; 7] = [
@@ -33,26 +37,30 @@ pub(super) fn ln4(x: F4) -> F4 {
         1.531_383_769_920_937_332e-1,
         1.479_819_860_511_658_591e-1,
     ];
-    let bits: u64x4 = cast(x);
-    // m ∈ [1, 2) from the mantissa; k from the biased exponent, converted exactly through
-    // the bits of 2⁵² + k.
-    let m: F4 =
-        cast((bits & u64x4::splat(0x000f_ffff_ffff_ffff)) | u64x4::splat(0x3ff0_0000_0000_0000));
-    let k: F4 = cast((bits >> 52) | u64x4::splat(0x4330_0000_0000_0000));
-    let k = k - F4::splat(4_503_599_627_370_496.0 + 1023.0);
-    // (`big ? m/2 : m` and `big ? k + 1 : k` as masked terms, exactly: `m − m/2 = m/2`.)
-    let big = m.simd_gt(F4::splat(std::f64::consts::SQRT_2));
-    let m = m - (big & (m * 0.5));
-    let k = k + (big & F4::splat(1.0));
-    let f = m - 1.0;
-    let s = f / (f + 2.0);
+    // m ∈ [1, 2) from the mantissa, and the biased exponent as a float: exactly, through the
+    // bits of 2⁵² + e.
+    let split = |x: F4| -> (F4, F4) {
+        let bits: u64x4 = cast(x);
+        let m: F4 = cast(
+            (bits & u64x4::splat(0x000f_ffff_ffff_ffff)) | u64x4::splat(0x3ff0_0000_0000_0000),
+        );
+        let e: F4 = cast((bits >> 52) | u64x4::splat(0x4330_0000_0000_0000));
+        (m, e)
+    };
+    let ((mn, en), (md, ed)) = (split(n), split(d));
+    let k = en - ed;
+    // (`big ? mₙ/2 : small ? 2mₙ : mₙ` and `k ± 1` as masked terms, exactly.)
+    let big = mn.simd_gt(F4::splat(std::f64::consts::SQRT_2) * md);
+    let small = (F4::splat(std::f64::consts::SQRT_2) * mn).simd_lt(md);
+    let mn = (mn - (big & (mn * 0.5))) + (small & mn);
+    let k = (k + (big & F4::splat(1.0))) - (small & F4::splat(1.0));
+    let s = (mn - md) / (mn + md);
     let z = s * s;
     let w = z * z;
     let t1 = w * (LG[1] + w * (LG[3] + w * LG[5]));
     let t2 = z * (LG[0] + w * (LG[2] + w * (LG[4] + w * LG[6])));
     let r = t2 + t1;
-    let hfsq = 0.5 * f * f;
-    k * LN2_HI - ((hfsq - (s * (hfsq + r) + k * LN2_LO)) - f)
+    k * LN2_HI + ((s + s) + (s * r + k * LN2_LO))
 }
 
 /// Cephes' `atan` rational form on `|z| ≤ 0.66` ([`atan2_4`], [`atan2_1`]).
@@ -160,40 +168,59 @@ mod tests {
         }
     }
 
-    /// The fast path's logs are of ratios `≥ 1` (`Δ ln(s + ρ)`, up to about 1e280; tested
-    /// over a wider range): within one ulp of `std`'s (both are within about half an ulp of the
-    /// true value), and 0 at 1 exactly (the empty lanes).
+    /// `ln(n/d)` against `ln` of the quotient in double-double (`q + q_lo`, the remainder
+    /// exact by a fused product: `ln q + q_lo/q`): within two ulps, over ratios near 1 (short
+    /// pieces), of every size (up to about 1e280 in the fast path; tested wider) and across
+    /// the reduction's boundaries; 0 for equal lanes (the empty ones).
     #[test]
-    fn ln4_is_within_one_ulp_of_std() {
+    fn ln_ratio4_is_within_two_ulps() {
         let mut s = 7;
         let mut worst: f64 = 0.0;
         for i in 0..200_000 {
-            let a: [f64; 4] = std::array::from_fn(|l| {
+            let mut d = [0.0; 4];
+            let n: [f64; 4] = std::array::from_fn(|l| {
                 let u = lcg(&mut s);
-                match (i + l) % 3 {
+                d[l] = (1.0 + lcg(&mut s)) * ((lcg(&mut s) - 0.5) * 1000.0).exp2();
+                let r = match (i + l) % 4 {
                     // near 1: short pieces
                     0 => 1.0 + (u - 0.5) * 1e-3,
-                    1 => (1.0 + u) * ((lcg(&mut s) - 0.5) * 1860.0).exp2(),
+                    1 => (1.0 + u) * ((lcg(&mut s) - 0.5) * 1000.0).exp2(),
+                    2 => std::f64::consts::SQRT_2 * (1.0 + (u - 0.5) * 1e-12),
                     _ => 0.5 + 2.0 * u,
-                }
+                };
+                d[l] * r
             });
-            let l = super::ln4(F4::new(a)).to_array();
+            let got = super::ln_ratio4(F4::new(n), F4::new(d)).to_array();
             for k in 0..4 {
-                let want = a[k].ln();
+                let q = n[k] / d[k];
+                let lo = (-q).mul_add(d[k], n[k]) / d[k];
+                let want = q.ln() + lo / q;
                 let ulp = f64::EPSILON * want.abs();
-                let err = (l[k] - want).abs() / ulp.max(f64::MIN_POSITIVE);
+                let err = (got[k] - want).abs() / ulp.max(f64::MIN_POSITIVE);
                 worst = worst.max(err);
-                assert!(err <= 1.0, "ln {:e}: {} against {}", a[k], l[k], want);
+                assert!(
+                    err <= 2.0,
+                    "ln({:e}/{:e}): {} against {}",
+                    n[k],
+                    d[k],
+                    got[k],
+                    want
+                );
             }
         }
         assert!(worst > 0.0, "the comparison must see some rounding");
-        assert_eq!(super::ln4(F4::splat(1.0)).to_array(), [0.0; 4]);
-        // (`super::atan2_4` below.)
-        for x in [f64::MIN_POSITIVE, 1e-280, 2.0, 1e280, f64::MAX] {
-            let l = super::ln4(F4::splat(x)).to_array()[0];
+        let x = F4::new([1.0, 3.0, 1e-280, 1e280]);
+        assert_eq!(super::ln_ratio4(x, x).to_array(), [0.0; 4]);
+        for (n, d) in [
+            (f64::MAX, f64::MIN_POSITIVE),
+            (f64::MIN_POSITIVE, 1.0),
+            (2.0, 1.0),
+        ] {
+            let l = super::ln_ratio4(F4::splat(n), F4::splat(d)).to_array()[0];
+            let want = n.ln() - d.ln();
             assert!(
-                (l - x.ln()).abs() <= f64::EPSILON * x.ln().abs(),
-                "ln {x:e}"
+                (l - want).abs() <= 2.0 * f64::EPSILON * want.abs(),
+                "ln({n:e}/{d:e})"
             );
         }
     }
