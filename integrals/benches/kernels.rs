@@ -1,6 +1,6 @@
 //! Criterion benches of the closed forms: every built-in kernel and the Gaussian `gaussian:2.5`
-//! through `integrate`, and every entry point (both precisions) for `wendland4` and (its one
-//! arithmetic) for the Gaussian, in each geometric situation of the report's suite (outside the
+//! through `integrate`, and every entry point (both precisions, and the batch entry points) for
+//! `wendland4` and (its one arithmetic) for the Gaussian, in each geometric situation of the report's suite (outside the
 //! support, fully inside, straddling the circle, containing the support, particle on an edge;
 //! for the Gaussian the same geometries, `h` a length scale). Fixed seeds; each bench loops
 //! over a batch of 16 cases (throughput is per case). Also a wall of 1 600 mesh triangles
@@ -9,10 +9,10 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use integrals::kernels::{BuiltIn, Gaussian};
-use integrals::report::bench::{pass, BenchCase, Entry};
+use integrals::report::bench::{pass, pass_many, BenchCase, Entry, ManyOut};
 use integrals::report::rules::Compact;
 use integrals::report::suite::{geometries, SITUATIONS};
-use integrals::{with_builtin, Precision};
+use integrals::{with_builtin, Pair, Precision};
 use std::time::Duration;
 
 const BATCH: usize = 16;
@@ -71,6 +71,14 @@ fn wendland4_entries(c: &mut Criterion) {
                     b.iter(|| pass(&k, cs, entry, p))
                 });
             }
+        }
+        // The batch entry points (four pairs in the SIMD lanes), one call over the batch.
+        let pairs: Vec<Pair> = cases.iter().map(|c| Pair::new(c.tri, c.x, c.h)).collect();
+        let mut out = ManyOut::default();
+        for entry in Entry::ALL {
+            g.bench_function(BenchmarkId::new(entry.name(), "fast, batch"), |b| {
+                b.iter(|| pass_many(&k, &pairs, entry, Precision::Fast, &mut out))
+            });
         }
         g.finish();
     }

@@ -66,7 +66,7 @@ impl TriangleIntegrals {
     /// that overflows from finite components says "no" too, which only sends the pair down the
     /// general path.)
     #[inline]
-    fn is_finite(&self) -> bool {
+    pub(crate) fn is_finite(&self) -> bool {
         let g = self
             .g
             .iter()
@@ -75,7 +75,7 @@ impl TriangleIntegrals {
     }
 
     #[inline]
-    fn zero() -> Self {
+    pub(crate) fn zero() -> Self {
         TriangleIntegrals {
             v: [0.0; 3],
             g: [Vector::zeros(); 3],

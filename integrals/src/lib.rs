@@ -27,6 +27,7 @@ mod integrate;
 pub mod jsonl;
 mod kernel;
 pub mod kernels;
+mod many;
 pub mod math;
 pub mod mesh;
 pub mod quadrature;
@@ -44,6 +45,7 @@ pub use integrate::{
     Precision, TriangleIntegrals, ValueGradient,
 };
 pub use kernel::{Kernel, KernelInfo, PieceInfo};
+pub use many::{integrate_many, value_and_gradient_many, value_many, Pair};
 
 /// Declares SPH kernels by their polynomial shape. Requires the `macros` feature (default).
 #[cfg(feature = "macros")]

@@ -70,6 +70,11 @@ enum Command {
         /// Only the lines whose "category" field is this (e.g. "random" in tests/data).
         #[arg(long)]
         category: Option<String>,
+        /// Time the batch entry points (value_many, value_and_gradient_many, integrate_many:
+        /// with --precision fast and a kernel of one piece, four pairs in the SIMD lanes), one
+        /// call over all the cases, instead of one call per case.
+        #[arg(long)]
+        batch: bool,
     },
     /// Measure speed against error of the closed forms and of numerical alternatives on a fixed
     /// seeded suite, for the compact kernels and the Gaussian; write speed-vs-error.md,
@@ -107,6 +112,7 @@ fn bench(
     repeat: u32,
     precision: integrals::Precision,
     category: Option<&str>,
+    batch: bool,
 ) -> Result<String, String> {
     let text = if input.as_os_str() == "-" {
         io::read_to_string(io::stdin()).map_err(|e| format!("standard input: {e}"))?
@@ -115,7 +121,7 @@ fn bench(
     };
     let cases = integrals::report::bench::parse_cases(&text, kernel, category)
         .map_err(|e| format!("{}: {e}", input.display()))?;
-    let t = integrals::report::bench::run(&cases, entry, precision, repeat as usize)
+    let t = integrals::report::bench::run(&cases, entry, precision, repeat as usize, batch)
         .map_err(|e| format!("{}: {e}", input.display()))?;
     Ok(integrals::report::bench::format_line(
         entry,
@@ -192,6 +198,7 @@ fn main() -> ExitCode {
             repeat,
             precision,
             category,
+            batch,
         } => match bench(
             kernel,
             &input,
@@ -199,6 +206,7 @@ fn main() -> ExitCode {
             repeat,
             precision,
             category.as_deref(),
+            batch,
         ) {
             Ok(line) => {
                 println!("{line}");

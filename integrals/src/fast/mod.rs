@@ -46,6 +46,7 @@ use crate::math::{Point, Real};
 use crate::{sliver, small_element};
 
 mod one_zone;
+pub(crate) mod pairs;
 mod simd;
 
 use simd::F4;
@@ -192,6 +193,11 @@ const fn supported(poly: &[[&[Real]; 4]]) -> bool {
         z += 1;
     }
     poly.len() <= ZONES
+}
+
+/// Whether [`pairs::fast4`] serves `K` (a kernel of one piece, [`one_zone::applies`]).
+pub(crate) const fn in_lanes<K: Kernel>() -> bool {
+    <K as FastPlan>::ONE_ZONE
 }
 
 /// Per-zone tables of a kernel's `Φ` coefficients, computed at compile time.
@@ -1146,6 +1152,29 @@ fn needs_direct_forms(l2_max: Real, r2_min: Real, area2: Real) -> bool {
     let small = small_element::SMALL_ELEMENT;
     let thin = 2.0 * sliver::THIN;
     l2_max <= small * small * r2_min || area2 * area2 <= thin * thin * l2_max * l2_max.min(1.0)
+}
+
+/// [`needs_direct_forms`] lane by lane (the same arithmetic).
+#[inline(always)]
+fn needs_direct_forms_lanes(l2_max: F4, r2_min: F4, area2: F4) -> F4 {
+    let small = small_element::SMALL_ELEMENT;
+    let thin = 2.0 * sliver::THIN;
+    l2_max.simd_le(F4::splat(small * small) * r2_min)
+        | (area2 * area2).simd_le(F4::splat(thin * thin) * l2_max * l2_max.fast_min(F4::splat(1.0)))
+}
+
+/// [`box_beyond`] lane by lane (the same comparisons).
+#[inline(always)]
+fn box_beyond_lanes(dx: &[F4; 3], dy: &[F4; 3], m: F4) -> F4 {
+    let (x0, x1) = (
+        dx[0].fast_min(dx[1]).fast_min(dx[2]),
+        dx[0].fast_max(dx[1]).fast_max(dx[2]),
+    );
+    let (y0, y1) = (
+        dy[0].fast_min(dy[1]).fast_min(dy[2]),
+        dy[0].fast_max(dy[1]).fast_max(dy[2]),
+    );
+    x0.simd_gt(m) | x1.simd_lt(-m) | y0.simd_gt(m) | y1.simd_lt(-m)
 }
 
 /// Whether the box of the points `(dx[i], dy[i])` lies beyond the square `[−m, m]²` (a side

@@ -225,10 +225,44 @@ fn chord_sums<P: Piece, const TM: u8>(
     sb: F4,
     rb: F4,
 ) -> ChordSums {
+    let (m0, m1, w) = recurrence_sums::<P, TM>(live, d, sa, ra, sb, rb);
+    // ΔF = F(ρ_b) − F(ρ_a), with `F` by Horner once per vertex: lane `i` of `ρ_a` is vertex
+    // `i`'s, and `ρ_b` that of the next vertex.
+    let f = if terms_of(TM).g1 {
+        let fa = vertex_f::<P, TM>(ra);
+        live & (next_vertex(fa, fa.to_array()[3]) - fa)
+    } else {
+        F4::splat(0.0)
+    };
+    ChordSums { m0, m1, w, f }
+}
+
+/// `F(ρ)` by Horner (`F(0) = 0`: no constant term), lane by lane.
+#[inline(always)]
+pub(super) fn vertex_f<P: Piece, const TM: u8>(r: F4) -> F4 {
+    let c = &Chord::<P, TM>::C;
+    let mut f = F4::splat(c[Chord::<P, TM>::DEG]);
+    for k in (1..Chord::<P, TM>::DEG).rev() {
+        f = f * r + c[k];
+    }
+    f * r
+}
+
+/// The recurrence's sums of [`ChordSums`] (`m0`, `m1`, `w`; not `f`) over four chords, lane
+/// by lane: whatever the lanes hold (edges of one triangle, or one edge of four triangles).
+#[inline(always)]
+pub(super) fn recurrence_sums<P: Piece, const TM: u8>(
+    live: F4,
+    d: F4,
+    sa: F4,
+    ra: F4,
+    sb: F4,
+    rb: F4,
+) -> (F4, F4, F4) {
     let terms = terms_of(TM);
     let c = &Chord::<P, TM>::C;
     let steps = Chord::<P, TM>::STEPS;
-    let (g0, g1) = (terms.g0 || terms.g1, terms.g1);
+    let g0 = terms.g0 || terms.g1;
     let z = F4::splat(0.0);
     let d2 = d * d;
     let lg = if Chord::<P, TM>::LOG {
@@ -254,24 +288,29 @@ fn chord_sums<P: Piece, const TM: u8>(
         // loop's live state within the SSE2 registers.)
         let _ = dr;
     });
-    // ΔF = F(ρ_b) − F(ρ_a), with `F` by Horner once per vertex (F(0) = 0: no constant term):
-    // lane `i` of `ρ_a` is vertex `i`'s, and `ρ_b` that of the next vertex.
-    let f = if g1 {
-        let mut fa = F4::splat(c[Chord::<P, TM>::DEG]);
-        for k in (1..Chord::<P, TM>::DEG).rev() {
-            fa = fa * ra + c[k];
-        }
-        let fa = fa * ra;
-        live & (next_vertex(fa, fa.to_array()[3]) - fa)
-    } else {
-        z
-    };
-    ChordSums {
-        m0: d * m0,
-        m1,
-        w,
-        f,
-    }
+    (d * m0, m1, w)
+}
+
+/// The sum of the four lanes in a fixed order, `(l₀ + l₁) + (l₂ + l₃)` (`wide`'s
+/// `reduce_add` adds them in another order with AVX), so that the per-pair path and the
+/// pairs in lanes ([`super::pairs`]) round alike.
+#[inline(always)]
+pub(super) fn lanes_sum(v: F4) -> Real {
+    let a = v.to_array();
+    (a[0] + a[1]) + (a[2] + a[3])
+}
+
+/// A chord (lane by lane): `d = (u × w)/|w|` from `cr = u × w`, `l2 = |w|²`, `il = 1/|w|`,
+/// the abscissae `s₀`, `s₁` clipped to `[a, b] = [s₀, s₁] ∩ [−t, t]`, `t = √(1 − d²)`, and
+/// the mask of the non-empty chords.
+#[inline(always)]
+pub(super) fn chord(cr: F4, l2: F4, il: F4, s0: F4, s1: F4) -> (F4, F4, F4, F4) {
+    let d = cr * il;
+    // t = √(1 − d²) = √(|w|² − (u × w)²)/|w|: the square root does not wait for 1/|w|.
+    let t = (l2 - cr * cr).fast_max(F4::splat(0.0)).sqrt() * il;
+    let a = s0.fast_max(-t).fast_min(t);
+    let b = s1.fast_max(-t).fast_min(t);
+    (d, a, b, b.simd_gt(a))
 }
 
 /// `Σ atan2(yᵢ, xᵢ)` over lanes 0–2, each angle within (−π, π), with one `atan2`: the
@@ -363,11 +402,65 @@ fn edge_lanes(u: &[V2<Real>; 3], w: &[V2<Real>; 3], area2: Real, far: Real) -> O
     let ra2 = px * px + py * py;
     let r = ra2.sqrt();
     let (rb2, rb) = (next_vertex(ra2, 5.0), next_vertex(r, 2.0));
-    let l2 = vx * vx + vy * vy;
-    if l2.simd_gt(F4::splat(0.0)).to_bitmask() != 15 {
+    let e = edge_terms(
+        [px, py, vx, vy, qx, qy],
+        ra2,
+        rb2,
+        if u.iter().flatten().fold(false, |f, c| f | (c.abs() > far)) {
+            0b1111
+        } else {
+            0
+        },
+    );
+    if e.l2.simd_gt(F4::splat(0.0)).to_bitmask() != 15 {
         // An edge whose squared length underflows: the general path (exact predicates).
         return None;
     }
+    let EdgeTerms {
+        l2, il, cr, s0, s1, ..
+    } = e;
+    let cross_in = (F4::splat(sigma) * cr).simd_gt(F4::splat(0.0)).to_bitmask() & 7 == 7;
+    Some(EdgeLanes {
+        r,
+        rb,
+        ra2,
+        l2,
+        il,
+        ex: e.ex,
+        ey: e.ey,
+        cr,
+        s0,
+        s1,
+        cross_in,
+    })
+}
+
+/// What [`chords`] needs of an edge, lane by lane.
+#[derive(Clone, Copy)]
+pub(super) struct EdgeTerms {
+    /// `|w|²`, `1/|w|`, and the edge direction `e = w/|w|`.
+    pub l2: F4,
+    pub il: F4,
+    pub ex: F4,
+    pub ey: F4,
+    /// `u × w` (from the vertex nearer the particle) and the vertices' abscissae `u·w/|w|`.
+    pub cr: F4,
+    pub s0: F4,
+    pub s1: F4,
+}
+
+/// [`EdgeTerms`] of the edges from `p = (px, py)` along `v = (vx, vy)` to `q = (qx, qy)`
+/// (`|p|²`, `|q|²` given), lane by lane; the cross products exact in the lanes of the
+/// bitmask `far`. (Callers decide the edges whose squared length underflows: their lanes
+/// are not finite.)
+#[inline(always)]
+pub(super) fn edge_terms(
+    [px, py, vx, vy, qx, qy]: [F4; 6],
+    ra2: F4,
+    rb2: F4,
+    far: u32,
+) -> EdgeTerms {
+    let l2 = vx * vx + vy * vy;
     let len = l2.sqrt();
     let il = F4::splat(1.0) / len;
     // `Ψ` has `1/ρ²` terms inside the support, so the chords' ends must be consistent with
@@ -377,31 +470,29 @@ fn edge_lanes(u: &[V2<Real>; 3], w: &[V2<Real>; 3], area2: Real, far: Real) -> O
     // exact differences of rounded products (as in `super::edge`).
     let near_a = ra2.simd_le(rb2);
     let (nx, ny) = (near_a.select(px, qx), near_a.select(py, qy));
-    let far = u.iter().flatten().fold(false, |f, c| f | (c.abs() > far));
-    let cr = if far {
+    let plain = nx * vy - ny * vx;
+    let cr = if far != 0 {
         let (nxa, nya, vxa, vya) = (nx.to_array(), ny.to_array(), vx.to_array(), vy.to_array());
+        let pa = plain.to_array();
         F4::new(std::array::from_fn(|l| {
-            cross_exact([nxa[l], nya[l]], [vxa[l], vya[l]])
+            if far >> l & 1 != 0 {
+                cross_exact([nxa[l], nya[l]], [vxa[l], vya[l]])
+            } else {
+                pa[l]
+            }
         }))
     } else {
-        nx * vy - ny * vx
+        plain
     };
-    let s0 = (px * vx + py * vy) * il;
-    let s1 = (qx * vx + qy * vy) * il;
-    let cross_in = (F4::splat(sigma) * cr).simd_gt(F4::splat(0.0)).to_bitmask() & 7 == 7;
-    Some(EdgeLanes {
-        r,
-        rb,
-        ra2,
+    EdgeTerms {
         l2,
         il,
         ex: vx * il,
         ey: vy * il,
         cr,
-        s0,
-        s1,
-        cross_in,
-    })
+        s0: (px * vx + py * vy) * il,
+        s1: (qx * vx + qy * vy) * il,
+    }
 }
 
 /// The chords of the edges `g` inside the circle of radius `b` (`ib = 1/b`), for part `P`
@@ -419,15 +510,8 @@ fn chords<P: Piece, const TM: u8>(
     // (Exact at the support radius, `ib = 1`.)
     let cr = g.cr * ib;
     let (s0, s1, r, rb, ra2) = (g.s0 * ib, g.s1 * ib, g.r * ib, g.rb * ib, g.ra2 * (ib * ib));
-    let d = cr * il;
-    let zero = F4::splat(0.0);
     let one = F4::splat(1.0);
-    // The chords.
-    // t = √(1 − d²) = √(|w|² − (u × w)²)/|w|: the square root does not wait for 1/|w|.
-    let t = (l2 - cr * cr).fast_max(zero).sqrt() * il;
-    let a = s0.fast_max(-t).fast_min(t);
-    let b = s1.fast_max(-t).fast_min(t);
-    let live = b.simd_gt(a);
+    let (d, a, b, live) = chord(cr, l2, il, s0, s1);
     if live.to_bitmask() & 7 == 0 {
         // No edge reaches into the support: the disc is wholly inside or wholly outside.
         return Some(if cross_in {
@@ -468,11 +552,11 @@ fn chords<P: Piece, const TM: u8>(
     // whole disc (`M0 = 1`), in the edges' orientation. For a triangle inside the support
     // the angles are the whole turn `2πn` and `2π F(1) = 1`: the two cancel exactly, and are
     // left out (so that small triangles around the particle keep their relative accuracy).
-    let mut m0 = c.m0.reduce_add();
+    let mut m0 = lanes_sum(c.m0);
     if !whole {
         // The chords' angles `Δθ = arg(d² + a b + i d (b − a))` (each within (−π, π)).
         let (y, x) = (d * (b - a), live.select(d * d + a * b, one));
-        let theta = angle_sum(y, x).unwrap_or_else(|| atan2_4(y, x).reduce_add());
+        let theta = angle_sum(y, x).unwrap_or_else(|| lanes_sum(atan2_4(y, x)));
         m0 -= P::F1 * theta;
         if cross_in {
             // (2π F(1) = 1 for the whole kernel, exactly as declared.)
@@ -490,10 +574,10 @@ fn chords<P: Piece, const TM: u8>(
     // Into the plane's frame: e = w/|w|, ν = (e_y, −e_x).
     let (ex, ey) = (g.ex, g.ey);
     if terms.m1 {
-        out.m1 = [(ey * c.m1).reduce_add(), -(ex * c.m1).reduce_add()];
+        out.m1 = [lanes_sum(ey * c.m1), -lanes_sum(ex * c.m1)];
     }
     if terms.g0 {
-        out.g0 = [-(ey * c.w).reduce_add(), (ex * c.w).reduce_add()];
+        out.g0 = [-lanes_sum(ey * c.w), lanes_sum(ex * c.w)];
     }
     if terms.g1 {
         // −Σ (d A ν⊗ν + ΔF e⊗ν) + M0 I, with e⊗ν symmetrised (the sum is symmetric), by the
@@ -501,9 +585,9 @@ fn chords<P: Piece, const TM: u8>(
         // C = [c₂, s₂; s₂, −c₂], c₂ = e_x² − e_y², s₂ = 2 e_x e_y.
         let da = d * c.w;
         let (c2, s2) = (ex * ex - ey * ey, (ex + ex) * ey);
-        let p = (0.5 * da).reduce_add();
-        let q = (0.5 * (c.f * s2 - da * c2)).reduce_add();
-        let r = (0.5 * (da * s2 + c.f * c2)).reduce_add();
+        let p = lanes_sum(0.5 * da);
+        let q = lanes_sum(0.5 * (c.f * s2 - da * c2));
+        let r = lanes_sum(0.5 * (da * s2 + c.f * c2));
         out.g1 = [out.m0 - (p + q), r, out.m0 - (p - q)];
     }
     Some(Fast::Edges(oriented(out, area2), *u, *w))

@@ -7,7 +7,9 @@ use crate::jsonl::EvalKernel;
 use crate::kernel::Kernel;
 use crate::kernels::Gaussian;
 use crate::math::{Point, Real};
-use crate::{with_builtin, IntegralError, Precision, Triangle, TriangleIntegrals, ValueGradient};
+use crate::{
+    with_builtin, IntegralError, Pair, Precision, Triangle, TriangleIntegrals, ValueGradient,
+};
 use serde_json::Value;
 use std::hint::black_box;
 use std::time::Duration;
@@ -168,6 +170,41 @@ pub trait ClosedForms {
         h: Real,
         p: Precision,
     ) -> Result<TriangleIntegrals, IntegralError>;
+    /// Entry point `entry` for all `pairs` at once, into `out`'s vector of that entry
+    /// ([`crate::value_many`] and friends; pair by pair where a kernel has no batch form).
+    fn many(&self, pairs: &[Pair], entry: Entry, p: Precision, out: &mut ManyOut) {
+        match entry {
+            Entry::Value => {
+                out.value.clear();
+                out.value
+                    .extend(pairs.iter().map(|q| self.value(&q.tri, q.x, q.h, p)));
+            }
+            Entry::Gradient => {
+                out.gradient.clear();
+                out.gradient.extend(
+                    pairs
+                        .iter()
+                        .map(|q| self.value_and_gradient(&q.tri, q.x, q.h, p)),
+                );
+            }
+            Entry::Full => {
+                out.full.clear();
+                out.full
+                    .extend(pairs.iter().map(|q| self.integrate(&q.tri, q.x, q.h, p)));
+            }
+        }
+    }
+}
+
+/// The results of [`ClosedForms::many`], one vector per entry point (reused between calls).
+#[derive(Debug, Default)]
+pub struct ManyOut {
+    /// [`Entry::Value`].
+    pub value: Vec<Result<Real, IntegralError>>,
+    /// [`Entry::Gradient`].
+    pub gradient: Vec<Result<ValueGradient, IntegralError>>,
+    /// [`Entry::Full`].
+    pub full: Vec<Result<TriangleIntegrals, IntegralError>>,
 }
 
 impl<K: Kernel> ClosedForms for Compact<K> {
@@ -200,6 +237,14 @@ impl<K: Kernel> ClosedForms for Compact<K> {
         p: Precision,
     ) -> Result<TriangleIntegrals, IntegralError> {
         crate::integrate_with::<K>(tri, x, h, p)
+    }
+    #[inline]
+    fn many(&self, pairs: &[Pair], entry: Entry, p: Precision, out: &mut ManyOut) {
+        match entry {
+            Entry::Value => crate::value_many::<K>(pairs, p, &mut out.value),
+            Entry::Gradient => crate::value_and_gradient_many::<K>(pairs, p, &mut out.gradient),
+            Entry::Full => crate::integrate_many::<K>(pairs, p, &mut out.full),
+        }
     }
 }
 
@@ -280,6 +325,21 @@ pub fn pass<C: ClosedForms>(k: &C, cases: &[BenchCase], entry: Entry, p: Precisi
     }
 }
 
+/// One call of the batch entry point `entry` over all `pairs` ([`ClosedForms::many`]), the
+/// results through `black_box`: the timed loop of the batch rows of `integrals report` and of
+/// `integrals bench --batch`.
+#[inline(never)]
+pub fn pass_many<C: ClosedForms>(
+    k: &C,
+    pairs: &[Pair],
+    entry: Entry,
+    p: Precision,
+    out: &mut ManyOut,
+) {
+    black_box(k).many(black_box(pairs), entry, p, out);
+    black_box(&*out);
+}
+
 /// Calls `$body` with `$k` bound to (a reference to) the [`ClosedForms`] of an [`EvalKernel`].
 macro_rules! with_closed_forms {
     ($kernel:expr, $k:ident => $body:expr) => {
@@ -300,11 +360,15 @@ macro_rules! with_closed_forms {
 /// `repeats` loops over all of them. Cases are grouped by kernel (in order of first
 /// appearance) so that each loop is monomorphic. `precision` applies to the compact kernels;
 /// the Gaussian has one arithmetic.
+///
+/// With `batch`, each loop is one call of the batch entry point over a kernel's cases
+/// ([`crate::value_many`] and friends, [`pass_many`]).
 pub fn run(
     cases: &[BenchCase],
     entry: Entry,
     precision: Precision,
     repeats: usize,
+    batch: bool,
 ) -> Result<Timing, String> {
     for c in cases {
         with_closed_forms!(c.kernel, k => check(k, c, entry, precision))
@@ -317,13 +381,22 @@ pub fn run(
             None => groups.push((c.kernel, vec![*c])),
         }
     }
+    let pairs: Vec<Vec<Pair>> = groups
+        .iter()
+        .map(|(_, g)| g.iter().map(|c| Pair::new(c.tri, c.x, c.h)).collect())
+        .collect();
+    let mut out = ManyOut::default();
     Ok(time_passes(
         cases.len(),
         repeats,
         Duration::from_millis(20),
         || {
-            for (kernel, g) in &groups {
-                with_closed_forms!(*kernel, k => pass(k, g, entry, precision));
+            for ((kernel, g), pairs) in groups.iter().zip(&pairs) {
+                if batch {
+                    with_closed_forms!(*kernel, k => pass_many(k, pairs, entry, precision, &mut out));
+                } else {
+                    with_closed_forms!(*kernel, k => pass(k, g, entry, precision));
+                }
             }
         },
     ))
@@ -369,15 +442,18 @@ mod tests {
     #[test]
     fn times_something() {
         let cases = parse_cases(GOOD, BuiltIn::Wendland4.into(), None).unwrap();
-        let t = run(&cases, Entry::Full, Precision::Fast, 3).unwrap();
-        assert!(t.min <= t.median && t.median <= t.max && t.min > 0.0);
+        for batch in [false, true] {
+            let t = run(&cases, Entry::Full, Precision::Fast, 3, batch).unwrap();
+            assert!(t.min <= t.median && t.median <= t.max && t.min > 0.0);
+        }
         let gaussian = EvalKernel::from_name("gaussian:2.5").unwrap();
         let cases = parse_cases(GOOD, gaussian, None).unwrap();
         assert_eq!(cases[0].kernel, gaussian);
         for entry in Entry::ALL {
-            let t = run(&cases, entry, Precision::Exact, 3).unwrap();
+            let t = run(&cases, entry, Precision::Exact, 3, entry == Entry::Value).unwrap();
             assert!(t.min <= t.median && t.median <= t.max && t.min > 0.0);
         }
+        let t = run(&cases, Entry::Full, Precision::Exact, 3, false).unwrap();
         let line = format_line(Entry::Full, 1, &t);
         assert!(
             line.starts_with("entry=full cases=1 ns_per_case="),

@@ -31,7 +31,7 @@ use crate::kernel::Kernel;
 use crate::kernels::{BuiltIn, Gaussian};
 use crate::math::{Point, Real};
 use crate::quadrature::Reference;
-use crate::{with_builtin, Precision, Triangle, TriangleIntegrals};
+use crate::{with_builtin, Pair, Precision, Triangle, TriangleIntegrals};
 use bench::{BenchCase, ClosedForms, Entry};
 use indicatif::{ProgressBar, ProgressStyle};
 use rules::{Compact, Particles, PointKernel, TriangleRule};
@@ -129,6 +129,9 @@ impl Full {
 pub enum Method {
     /// The closed forms through one entry point.
     Analytic(Entry, Precision),
+    /// The closed forms, `Precision::Fast`, through one batch entry point
+    /// ([`crate::value_many`] and friends: four pairs in the SIMD lanes) over all the cases.
+    Batch(Entry),
     /// A rule over the whole triangle.
     Rule(TriangleRule),
     /// [`crate::quadrature::polar_gauss`] of this angular order.
@@ -145,6 +148,7 @@ impl Method {
         match self {
             Method::Analytic(_, Precision::Exact) => "closed form, Exact".into(),
             Method::Analytic(_, Precision::Fast) => "closed form, Fast".into(),
+            Method::Batch(_) => "closed form, Fast, batch".into(),
             Method::Rule(r) if r.name.starts_with("Duffy") => "collapsed Gauss n×n".into(),
             Method::Rule(_) => "symmetric triangle rules".into(),
             Method::PolarGauss(_) => "polar Gauss, exact clipping".into(),
@@ -157,6 +161,7 @@ impl Method {
     pub fn params(&self) -> String {
         match self {
             Method::Analytic(e, p) => format!("{} ({p:?})", e.name()),
+            Method::Batch(e) => format!("{} (Fast, batch)", e.name()),
             Method::Rule(r) => r.name.clone(),
             Method::PolarGauss(n) => format!("order {n}"),
             Method::Adaptive(t) => format!("tol {t:.0e}"),
@@ -167,7 +172,7 @@ impl Method {
     /// Which components its error is measured on.
     pub fn entry(&self) -> Entry {
         match self {
-            Method::Analytic(e, _) => *e,
+            Method::Analytic(e, _) | Method::Batch(e) => *e,
             _ => Entry::Full,
         }
     }
@@ -179,6 +184,9 @@ impl Method {
             for e in Entry::ALL {
                 m.push(Method::Analytic(e, p));
             }
+        }
+        for e in Entry::ALL {
+            m.push(Method::Batch(e));
         }
         m.extend(Method::numerical());
         m
@@ -377,6 +385,35 @@ fn closed(s: &impl Subject, e: Entry, p: Precision, tri: &Triangle, x: Point, h:
     }
 }
 
+/// [`closed`] for every case at once, through the batch entry points (`Precision::Fast`).
+fn closed_many(s: &impl Subject, e: Entry, cases: &[Case]) -> Vec<Full> {
+    let ok = "suite input is valid";
+    let pairs: Vec<Pair> = cases.iter().map(|c| Pair::new(c.tri, c.x, c.h)).collect();
+    let mut out = bench::ManyOut::default();
+    s.many(&pairs, e, Precision::Fast, &mut out);
+    let n = pairs.len();
+    (0..n)
+        .map(|i| {
+            let h = pairs[i].h;
+            match e {
+                Entry::Value => Full {
+                    m0: *out.value[i].as_ref().expect(ok),
+                    ..Full::default()
+                },
+                Entry::Gradient => {
+                    let r = out.gradient[i].as_ref().expect(ok);
+                    Full {
+                        m0: r.value,
+                        hg0: [r.gradient.x * h, r.gradient.y * h],
+                        ..Full::default()
+                    }
+                }
+                Entry::Full => Full::from_integrals(out.full[i].as_ref().expect(ok), h),
+            }
+        })
+        .collect()
+}
+
 /// The reference of a generated case: adaptive quadrature at `tol = 1e-15`.
 fn reference(s: &impl Subject, tri: &Triangle, x: Point, h: Real) -> Full {
     let r = s
@@ -390,6 +427,8 @@ fn eval<S: Subject>(s: &S, m: &Method, c: &Case, particles: Option<&Particles>) 
     let ok = "suite input is valid";
     match m {
         Method::Analytic(e, p) => closed(s, *e, *p, tri, x, h),
+        // (Evaluated for all cases at once in `measure`.)
+        Method::Batch(e) => closed(s, *e, Precision::Fast, tri, x, h),
         Method::Rule(r) => r.apply_with(s, tri, x, h),
         Method::PolarGauss(n) => Full::from_reference(&s.polar(tri, x, h, *n).expect(ok), h),
         Method::Adaptive(t) => Full::from_reference(&s.adaptive(tri, x, h, *t).expect(ok), h),
@@ -424,6 +463,13 @@ fn time_method<S: Subject>(
                 .collect();
             time_passes(n, reps, min, || bench::pass(s, &bc, *e, *p))
         }
+        Method::Batch(e) => {
+            let pairs: Vec<Pair> = cases.iter().map(|c| Pair::new(c.tri, c.x, c.h)).collect();
+            let mut out = bench::ManyOut::default();
+            time_passes(n, reps, min, || {
+                bench::pass_many(s, &pairs, *e, Precision::Fast, &mut out)
+            })
+        }
         Method::Rule(r) => time_passes(n, reps, min, || {
             for c in cases {
                 black_box(r.apply_with(s, black_box(&c.tri), black_box(c.x), black_box(c.h)));
@@ -456,11 +502,18 @@ fn measure<S: Subject>(s: &S, group: &str, m: &Method, cases: &[Case], b: &Budge
             .collect(),
         _ => Vec::new(),
     };
-    let mut errors: Vec<Real> = cases
-        .iter()
-        .enumerate()
-        .map(|(i, c)| eval(s, m, c, particles.get(i)).error(&c.reference, m.entry()))
-        .collect();
+    let mut errors: Vec<Real> = match m {
+        Method::Batch(e) => closed_many(s, *e, cases)
+            .iter()
+            .zip(cases)
+            .map(|(r, c)| r.error(&c.reference, *e))
+            .collect(),
+        _ => cases
+            .iter()
+            .enumerate()
+            .map(|(i, c)| eval(s, m, c, particles.get(i)).error(&c.reference, m.entry()))
+            .collect(),
+    };
     let worst = errors.iter().copied().fold(0.0, Real::max);
     let med = median(&mut errors);
     let (family, params) = s.label(m);
@@ -499,7 +552,9 @@ fn kernel_rows<S: Subject>(s: &S, b: &Budget, pb: &ProgressBar) -> Result<Vec<Ro
         groups.push((sit.to_string(), cases, false));
     }
     let methods = s.methods();
-    let selected = |all_methods: bool, m: &Method| all_methods || matches!(m, Method::Analytic(..));
+    let selected = |all_methods: bool, m: &Method| {
+        all_methods || matches!(m, Method::Analytic(..) | Method::Batch(_))
+    };
     let steps: usize = groups
         .iter()
         .map(|(_, _, all)| methods.iter().filter(|m| selected(*all, m)).count())
@@ -550,6 +605,25 @@ fn cpu_name() -> String {
         .unwrap_or_else(|| "unknown CPU".into())
 }
 
+/// The SIMD instruction sets this build may use (fixed at compile time: the workspace builds
+/// with `-C target-cpu=native`, `.cargo/config.toml`), for the report's header.
+fn build_features() -> String {
+    let on = [
+        ("SSE2", cfg!(target_feature = "sse2")),
+        ("SSE4.2", cfg!(target_feature = "sse4.2")),
+        ("AVX", cfg!(target_feature = "avx")),
+        ("AVX2", cfg!(target_feature = "avx2")),
+        ("FMA", cfg!(target_feature = "fma")),
+        ("AVX-512F", cfg!(target_feature = "avx512f")),
+    ];
+    let names: Vec<&str> = on.iter().filter(|(_, f)| *f).map(|(n, _)| *n).collect();
+    if names.is_empty() {
+        "no x86 SIMD".into()
+    } else {
+        names.join(", ")
+    }
+}
+
 /// The Markdown report; `kernels` are the names of the kernels measured, in section order.
 pub fn markdown(rows: &[Row], kernels: &[String], quick: bool) -> String {
     let mut s = String::new();
@@ -562,8 +636,10 @@ pub fn markdown(rows: &[Row], kernels: &[String], quick: bool) -> String {
     let _ = writeln!(
         s,
         "Generated by `{cmd}` (from the workspace root; writes this file and \
-         [speed-vs-error.svg](speed-vs-error.svg)). Machine: {}, one thread. Do not edit by hand.\n",
-        cpu_name()
+         [speed-vs-error.svg](speed-vs-error.svg)). Machine: {}, one thread; built for it \
+         (`-C target-cpu=native`, `.cargo/config.toml`), with {}. Do not edit by hand.\n",
+        cpu_name(),
+        build_features()
     );
     let _ = writeln!(
         s,
@@ -602,6 +678,7 @@ pub fn markdown(rows: &[Row], kernels: &[String], quick: bool) -> String {
         [
             find(rows, w4, group, &format!("{entry} (Exact)")),
             find(rows, w4, group, &format!("{entry} (Fast)")),
+            find(rows, w4, group, &format!("{entry} (Fast, batch)")),
         ]
     };
     let (full, value, outside) = (
@@ -617,29 +694,36 @@ pub fn markdown(rows: &[Row], kernels: &[String], quick: bool) -> String {
         let _ = writeln!(
             s,
             "Each cell: median ns per pair (median / worst error of that row). `met` names the \
-             arithmetic that meets the target, if any.\n"
+             arithmetic that meets the target, if any. \"Fast, batch\": the same `Precision::Fast` \
+             closed forms through the batch entry points (`value_many`, \
+             `value_and_gradient_many`, `integrate_many`: four pairs in the SIMD lanes, one call \
+             over all the cases), whose results equal the per-pair entry points' (test \
+             `many_pairs`).\n"
         );
         let _ = writeln!(
             s,
-            "| target | closed form, Exact | closed form, Fast | met |\n| --- | --- | --- | --- |"
+            "| target | closed form, Exact | closed form, Fast | closed form, Fast, batch | met |\n\
+             | --- | --- | --- | --- | --- |"
         );
         let cell = |r: Option<&Row>, f: &dyn Fn(&Row) -> String| r.map_or("–".to_string(), f);
         let errs = |r: &Row| format!("{} / {}", fmt_err(r.median), fmt_err(r.worst));
-        let met = |ok: [bool; 2]| match ok {
-            [true, _] => "yes (Exact)",
-            [false, true] => "yes (Fast)",
+        let met = |ok: [bool; 3]| match ok {
+            [true, _, _] => "yes (Exact)",
+            [false, true, _] => "yes (Fast)",
+            [false, false, true] => "yes (Fast, batch)",
             _ => "no",
         };
         let mut line = |t: &str,
-                        rs: [Option<&Row>; 2],
+                        rs: [Option<&Row>; 3],
                         show: &dyn Fn(&Row) -> String,
                         ok: &dyn Fn(&Row) -> bool| {
             let oks = rs.map(|r| r.is_some_and(ok));
             let _ = writeln!(
                 s,
-                "| {t} | {} | {} | {} |",
+                "| {t} | {} | {} | {} | {} |",
                 cell(rs[0], show),
                 cell(rs[1], show),
+                cell(rs[2], show),
                 met(oks)
             );
         };

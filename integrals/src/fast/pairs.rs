@@ -1,0 +1,385 @@
+//! Four (particle, triangle) pairs in lanes, for the kernels of one piece: the arithmetic of
+//! [`super::one_zone`] with lane `l` holding pair `l` (one edge at a time) instead of edge
+//! `l` of one pair.
+//!
+//! # Why
+//! One pair fills three of the four lanes (lane 3 is a dummy edge), and its scalar parts —
+//! the input checks, how the triangle falls across the support circle, the one `atan2` of the
+//! chords' angles, the barycentric weights — run one pair at a time, with branches that
+//! random geometry does not let the predictor learn. With pairs in lanes every lane is
+//! useful, the scalar parts are lane arithmetic too, and the branches are selects: what a
+//! simulation's neighbour loop asks for ([`crate::integrate_many`] and friends).
+//!
+//! # The same numbers
+//! Every operation is the per-pair path's, in the same order, lane by lane (the sums over
+//! edges in [`super::one_zone::lanes_sum`]'s order, the angles' `atan2` the same Cephes
+//! arithmetic as [`super::simd::atan2_1`]): the results equal the per-pair entry points'
+//! (to the sign of a zero, from the dummy lane's `±0`). Pairs the fast path hands to the
+//! general path (invalid input, small elements, slivers, a particle on an edge's line) are
+//! marked [`Status::Fallback`] and left to the per-pair entry points.
+
+use super::one_zone::{chord, edge_terms, recurrence_sums, vertex_f, Piece, Whole};
+use super::simd::atan2_4;
+use super::{box_beyond_lanes, needs_direct_forms_lanes, F4, REJECT_MARGIN};
+use crate::integrate::U_LIMIT;
+use crate::kernel::Kernel;
+use crate::math::{Point, Real, Vector};
+use crate::{Triangle, TriangleIntegrals};
+
+/// How the fast path settled one lane's pair.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Status {
+    /// Every integral is exactly zero (the triangle beyond the support, or no chord).
+    Zero,
+    /// The triangle contains the whole support disc.
+    Disc,
+    /// The primitives of [`Lanes`] hold the pair's integrals.
+    Edges,
+    /// The per-pair entry point decides (the general path, or an error for invalid input).
+    Fallback,
+}
+
+/// One lane's pair: triangle, particle, support radius.
+pub(crate) type PairRef<'a> = (&'a Triangle, Point, Real);
+
+/// The primitives of four pairs (orientation applied), with what the barycentric weights
+/// need: vertices `u` and edge vectors `w` (normalised) and `h`.
+pub(crate) struct Lanes {
+    pub status: [Status; 4],
+    pub m0: F4,
+    pub m1: [F4; 2],
+    pub g0: [F4; 2],
+    /// `[xx, xy, yy]`.
+    pub g1: [F4; 3],
+    pub u: [[F4; 2]; 3],
+    pub w: [[F4; 2]; 3],
+    pub h: F4,
+}
+
+#[inline(always)]
+fn gather(p: &[PairRef; 4], f: impl Fn(&PairRef) -> Real) -> F4 {
+    F4::new([f(&p[0]), f(&p[1]), f(&p[2]), f(&p[3])])
+}
+
+/// Lanes whose values are finite (as `f64::is_finite`).
+#[inline(always)]
+fn finite(v: F4) -> F4 {
+    v.abs().simd_lt(F4::splat(Real::INFINITY))
+}
+
+/// `(a + b) + c`: the per-pair sum over the three edges (its fourth, dummy, lane is `±0`).
+#[inline(always)]
+fn sum3(v: [F4; 3]) -> F4 {
+    (v[0] + v[1]) + v[2]
+}
+
+/// The fast path for four pairs and a kernel of one piece ([`super::one_zone::applies`]):
+/// [`super::beyond_support_square`], [`super::fast_or_none`]'s checks and
+/// [`super::one_zone::fast`], lane by lane, for the primitives `TM`.
+#[inline(always)]
+pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
+    let terms = super::terms_of(TM);
+    let zero = F4::splat(0.0);
+    let one = F4::splat(1.0);
+    let vx = [
+        gather(pairs, |p| p.0.vertices[0].x),
+        gather(pairs, |p| p.0.vertices[1].x),
+        gather(pairs, |p| p.0.vertices[2].x),
+    ];
+    let vy = [
+        gather(pairs, |p| p.0.vertices[0].y),
+        gather(pairs, |p| p.0.vertices[1].y),
+        gather(pairs, |p| p.0.vertices[2].y),
+    ];
+    let (x, y, h) = (
+        gather(pairs, |p| p.1.x),
+        gather(pairs, |p| p.1.y),
+        gather(pairs, |p| p.2),
+    );
+    let dx = [vx[0] - x, vx[1] - x, vx[2] - x];
+    let dy = [vy[0] - y, vy[1] - y, vy[2] - y];
+    // `beyond_support_square`.
+    let sum = ((dx[0] + dx[1]) + (dx[2] + dy[0])) + (dy[1] + dy[2]);
+    let valid = finite(sum) & h.simd_gt(zero) & h.simd_lt(F4::splat(Real::INFINITY));
+    let beyond = box_beyond_lanes(&dx, &dy, h * REJECT_MARGIN) & valid;
+    // `fast_or_none`'s checks.
+    let inv = one / h;
+    let ux = [dx[0] * inv, dx[1] * inv, dx[2] * inv];
+    let uy = [dy[0] * inv, dy[1] * inv, dy[2] * inv];
+    let limit = F4::splat(U_LIMIT);
+    let mut ok = finite(h) & h.simd_ge(F4::splat(1e-150));
+    for c in ux.iter().chain(&uy) {
+        ok &= c.abs().simd_le(limit);
+    }
+    let wx = [
+        (vx[1] - vx[0]) * inv,
+        (vx[2] - vx[1]) * inv,
+        (vx[0] - vx[2]) * inv,
+    ];
+    let wy = [
+        (vy[1] - vy[0]) * inv,
+        (vy[2] - vy[1]) * inv,
+        (vy[0] - vy[2]) * inv,
+    ];
+    let wsum = ((wx[0] + wy[0]) + (wx[1] + wy[1])) + (wx[2] + wy[2]);
+    ok &= finite(wsum);
+    let area2 = wx[0] * -wy[2] - wy[0] * -wx[2];
+    // (A zero area: the per-pair path's exact predicate decides.)
+    ok &= area2.simd_ne(zero);
+    let sigma = area2.simd_lt(zero).select(F4::splat(-1.0), one);
+    // `edge_lanes` and `chords`, one edge at a time (so that little is live at once), every
+    // per-pair sum over the edges in the per-pair path's order: |u|² and |u| once per vertex.
+    let ra2 = [
+        ux[0] * ux[0] + uy[0] * uy[0],
+        ux[1] * ux[1] + uy[1] * uy[1],
+        ux[2] * ux[2] + uy[2] * uy[2],
+    ];
+    let two = F4::splat(2.0);
+    let mut far = zero.simd_ne(zero);
+    for c in ux.iter().chain(&uy) {
+        far |= c.abs().simd_gt(two);
+    }
+    let far = far.to_bitmask();
+    let ra = [
+        ra2[0].sqrt().fast_min(one),
+        ra2[1].sqrt().fast_min(one),
+        ra2[2].sqrt().fast_min(one),
+    ];
+    let fv = if terms.g1 {
+        [
+            vertex_f::<Whole<K>, TM>(ra[0]),
+            vertex_f::<Whole<K>, TM>(ra[1]),
+            vertex_f::<Whole<K>, TM>(ra[2]),
+        ]
+    } else {
+        [zero; 3]
+    };
+    let tiny = F4::splat(1e-280);
+    let all = zero.simd_eq(zero);
+    let (mut cross_in, mut any_live, mut line) = (all, !all, !all);
+    let mut l2_max = zero;
+    // Sums over the edges: M0's polynomial part, M1 (along ν: `e_y`, `−e_x`), G0, G1's `p`,
+    // `q`, `r`; the chords' complex product and half-turns, and each chord's `(y, x)`.
+    let (mut m0, mut m1x, mut m1y, mut g0x, mut g0y) = (zero, zero, zero, zero, zero);
+    let (mut gp, mut gq, mut gr) = (zero, zero, zero);
+    let (mut re, mut im) = (zero, zero);
+    let mut turns = zero;
+    let mut yx = [(zero, zero); 3];
+    for k in 0..3 {
+        let n = (k + 1) % 3;
+        let e = edge_terms(
+            [ux[k], uy[k], wx[k], wy[k], ux[n], uy[n]],
+            ra2[k],
+            ra2[n],
+            far,
+        );
+        // (An edge whose squared length underflows: the general path.)
+        ok &= e.l2.simd_gt(zero);
+        cross_in &= (sigma * e.cr).simd_gt(zero);
+        l2_max = if k == 0 { e.l2 } else { l2_max.fast_max(e.l2) };
+        let c = chord(e.cr, e.l2, e.il, e.s0, e.s1);
+        let (d, a, b, live) = c;
+        any_live |= live;
+        line |= live & (e.cr * e.cr).simd_le(tiny * e.l2);
+        let (sm0, sm1, sw) = recurrence_sums::<Whole<K>, TM>(live, d, a, ra[k], b, ra[n]);
+        let add = |acc: F4, v: F4| if k == 0 { v } else { acc + v };
+        m0 = add(m0, sm0);
+        if terms.m1 {
+            m1x = add(m1x, e.ey * sm1);
+            m1y = add(m1y, e.ex * sm1);
+        }
+        if terms.g0 {
+            g0x = add(g0x, e.ey * sw);
+            g0y = add(g0y, e.ex * sw);
+        }
+        if terms.g1 {
+            let f = live & (fv[n] - fv[k]);
+            let da = d * sw;
+            let (ex, ey) = (e.ex, e.ey);
+            let (c2, s2) = (ex * ex - ey * ey, (ex + ex) * ey);
+            gp = add(gp, 0.5 * da);
+            gq = add(gq, 0.5 * (f * s2 - da * c2));
+            gr = add(gr, 0.5 * (da * s2 + f * c2));
+        }
+        // The chords' angles: `angle_sum`'s product, lane by lane.
+        let (y, x) = chord_yx(c);
+        yx[k] = (y, x);
+        if k == 0 {
+            (re, im) = (x, y);
+        } else {
+            let (nre, nim) = (re * x - im * y, re * y + im * x);
+            // `half_turn` lane by lane, from the sign bits of `im` and `nim`.
+            let (was, is) = (negative(im), negative(nim));
+            let plus = y.simd_gt(zero) & is & !was;
+            let minus = y.simd_lt(zero) & was & !is;
+            turns = (turns + (plus & one)) - (minus & one);
+            (re, im) = (nre, nim);
+        }
+    }
+    let r2_min = ra2[0].fast_min(ra2[1]).fast_min(ra2[2]);
+    let direct = needs_direct_forms_lanes(l2_max, r2_min, area2);
+    let whole = ra2[0].simd_le(one) & ra2[1].simd_le(one) & ra2[2].simd_le(one);
+    // M0: as `chords` does it.
+    if (!whole & any_live).any() {
+        let theta = angle_of(re, im, turns, &yx);
+        let f1 = <Whole<K> as Piece>::F1;
+        let open = m0 - f1 * theta;
+        let open = cross_in.select(open + sigma, open);
+        m0 = whole.select(m0, open);
+    }
+    let mut out = Lanes {
+        status: [Status::Fallback; 4],
+        m0,
+        m1: [m1x, -m1y],
+        g0: [-g0x, g0y],
+        g1: [m0 - (gp + gq), gr, m0 - (gp - gq)],
+        u: [[ux[0], uy[0]], [ux[1], uy[1]], [ux[2], uy[2]]],
+        w: [[wx[0], wy[0]], [wx[1], wy[1]], [wx[2], wy[2]]],
+        h,
+    };
+    // `oriented`.
+    let neg = area2.simd_lt(zero);
+    out.m0 = flip(neg, out.m0);
+    for c in 0..2 {
+        out.m1[c] = flip(neg, out.m1[c]);
+        out.g0[c] = flip(neg, out.g0[c]);
+    }
+    for c in 0..3 {
+        out.g1[c] = flip(neg, out.g1[c]);
+    }
+    // The outcome, in the per-pair path's order.
+    let (beyond, ok, any_live, cross_in, fall) = (
+        beyond.to_bitmask(),
+        ok.to_bitmask(),
+        any_live.to_bitmask(),
+        cross_in.to_bitmask(),
+        (direct | line).to_bitmask(),
+    );
+    for (l, st) in out.status.iter_mut().enumerate() {
+        let on = |m: u32| m >> l & 1 != 0;
+        *st = if on(beyond) {
+            Status::Zero
+        } else if !on(ok) {
+            Status::Fallback
+        } else if !on(any_live) {
+            if on(cross_in) {
+                Status::Disc
+            } else {
+                Status::Zero
+            }
+        } else if on(fall) {
+            Status::Fallback
+        } else {
+            Status::Edges
+        };
+    }
+    out
+}
+
+/// The lanes whose sign bit is set (`−0` included), as a mask: `copysign(1, v) < 0`.
+#[inline(always)]
+fn negative(v: F4) -> F4 {
+    ((v & F4::splat(-0.0)) | F4::splat(1.0)).simd_lt(F4::splat(0.0))
+}
+
+/// `−v` in the lanes of `neg`.
+#[inline(always)]
+fn flip(neg: F4, v: F4) -> F4 {
+    neg.select(-v, v)
+}
+
+/// A chord's `(y, x)` for its angle: `(d (b − a), d² + a b)`, `x = 1` where empty.
+#[inline(always)]
+fn chord_yx((d, a, b, live): (F4, F4, F4, F4)) -> (F4, F4) {
+    (d * (b - a), live.select(d * d + a * b, F4::splat(1.0)))
+}
+
+/// The chords' angles summed per lane, as [`super::one_zone::angle_sum`]: one `atan2` of the
+/// product `re + i im` of the three chords' `x + i y`, plus the half-turns `turns` counted as
+/// in [`super::half_turn`]; the sum of the three angles where the product is below 1e-280.
+#[inline(always)]
+fn angle_of(re: F4, im: F4, turns: F4, yx: &[(F4, F4); 3]) -> F4 {
+    let theta = atan2_4(im, re) + std::f64::consts::TAU * turns;
+    let small = (re.abs() + im.abs()).simd_lt(F4::splat(1e-280));
+    if small.any() {
+        let each = sum3([
+            atan2_4(yx[0].0, yx[0].1),
+            atan2_4(yx[1].0, yx[1].1),
+            atan2_4(yx[2].0, yx[2].1),
+        ]);
+        small.select(each, theta)
+    } else {
+        theta
+    }
+}
+
+impl Lanes {
+    /// `M0` of each lane (meaningful for [`Status::Edges`]).
+    #[inline(always)]
+    pub(crate) fn m0(&self) -> [Real; 4] {
+        self.m0.to_array()
+    }
+
+    /// `G0/h` of each lane, by coordinate (meaningful for [`Status::Edges`]).
+    #[inline(always)]
+    pub(crate) fn gradient(&self) -> [[Real; 4]; 2] {
+        [
+            (self.g0[0] / self.h).to_array(),
+            (self.g0[1] / self.h).to_array(),
+        ]
+    }
+
+    /// The barycentric weights of each lane (`integrate`'s `barycentric_f64`, lane by lane),
+    /// with the whole disc's primitives (`M0 = 1`, `G1 = G1_DISC I`) in the lanes of
+    /// [`Status::Disc`].
+    #[inline(always)]
+    pub(crate) fn barycentric(&self, g1_disc: Real) -> [TriangleIntegrals; 4] {
+        let zero = F4::splat(0.0);
+        let disc = F4::new(
+            self.status
+                .map(|s| if s == Status::Disc { 1.0 } else { 0.0 }),
+        )
+        .simd_eq(F4::splat(1.0));
+        let (one, g1d) = (F4::splat(1.0), F4::splat(g1_disc));
+        let m0 = disc.select(one, self.m0);
+        let m1 = [disc.select(zero, self.m1[0]), disc.select(zero, self.m1[1])];
+        let g0 = [disc.select(zero, self.g0[0]), disc.select(zero, self.g0[1])];
+        let [xx, xy, yy] = [
+            disc.select(g1d, self.g1[0]),
+            disc.select(zero, self.g1[1]),
+            disc.select(g1d, self.g1[2]),
+        ];
+        let (u, w) = (&self.u, &self.w);
+        let ih = F4::splat(1.0) / self.h;
+        let inv_area2 = F4::splat(1.0) / (w[0][0] * -w[2][1] - w[0][1] * -w[2][0]);
+        let mut v = [zero; 3];
+        let mut g = [[zero; 2]; 3];
+        for i in 0..3 {
+            let j = (i + 1) % 3;
+            let alpha = (u[j][0] * w[j][1] - u[j][1] * w[j][0]) * inv_area2;
+            let beta = [-w[j][1] * inv_area2, w[j][0] * inv_area2];
+            v[i] = alpha * m0 + beta[0] * m1[0] + beta[1] * m1[1];
+            g[i] = [
+                (alpha * g0[0] + xx * beta[0] + xy * beta[1]) * ih,
+                (alpha * g0[1] + xy * beta[0] + yy * beta[1]) * ih,
+            ];
+        }
+        let (m0, g0) = (
+            m0.to_array(),
+            [(g0[0] * ih).to_array(), (g0[1] * ih).to_array()],
+        );
+        let (v, g) = (v.map(F4::to_array), g.map(|c| c.map(F4::to_array)));
+        std::array::from_fn(|l| {
+            TriangleIntegrals::from_parts(
+                [v[0][l], v[1][l], v[2][l]],
+                [
+                    Vector::new(g[0][0][l], g[0][1][l]),
+                    Vector::new(g[1][0][l], g[1][1][l]),
+                    Vector::new(g[2][0][l], g[2][1][l]),
+                ],
+                m0[l],
+                Vector::new(g0[0][l], g0[1][l]),
+            )
+        })
+    }
+}

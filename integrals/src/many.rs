@@ -1,0 +1,200 @@
+//! The entry points for many (particle, triangle) pairs at once: what a simulation's
+//! neighbour loop calls.
+//!
+//! Each result equals that of the per-pair entry point ([`crate::value_with`],
+//! [`crate::value_and_gradient_with`], [`crate::integrate_with`]) for the same pair and
+//! [`Precision`] (to the sign of a zero). With [`Precision::Fast`] and a kernel of one piece
+//! (the Wendland functions, `poly6`), four pairs share the SIMD lanes, one pair per lane
+//! (`crate::fast::pairs`): every lane does useful work, and how each triangle falls across
+//! its particle's support is a select instead of a branch. Pairs the fast path does not
+//! settle — and every pair for other kernels or with [`Precision::Exact`] — go through the
+//! per-pair entry point.
+//!
+//! # Example
+//! ```
+//! use integrals::{kernels::Wendland4, Pair, Precision, Triangle};
+//! use nalgebra::Point2;
+//! let tri = Triangle::new(Point2::new(0.0, 0.0), Point2::new(1.0, 0.0), Point2::new(0.0, 1.0));
+//! let pairs: Vec<Pair> = (0..10)
+//!     .map(|i| Pair::new(tri, Point2::new(0.1 * i as f64, 0.2), 0.5))
+//!     .collect();
+//! let mut out = Vec::new();
+//! integrals::value_many::<Wendland4>(&pairs, Precision::Fast, &mut out);
+//! for (p, m0) in pairs.iter().zip(&out) {
+//!     let one = integrals::value_with::<Wendland4>(&p.tri, p.x, p.h, Precision::Fast);
+//!     assert_eq!(m0, &one);
+//! }
+//! ```
+
+use crate::error::IntegralError;
+use crate::fast;
+use crate::fast::pairs::{self, PairRef, Status};
+use crate::geometry::Triangle;
+use crate::kernel::Kernel;
+use crate::math::{Point, Real, Vector};
+use crate::{
+    integrate_with, value_and_gradient_with, value_with, Precision, TriangleIntegrals,
+    ValueGradient,
+};
+
+/// One particle against one triangle: the input of the batch entry points.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pair {
+    /// The triangle.
+    pub tri: Triangle,
+    /// The particle.
+    pub x: Point,
+    /// The support radius.
+    pub h: Real,
+}
+
+impl Pair {
+    /// The pair of `tri` and the particle at `x` with support radius `h`.
+    pub fn new(tri: Triangle, x: Point, h: Real) -> Self {
+        Pair { tri, x, h }
+    }
+}
+
+/// Whether the four-pair lanes serve `K` at `precision`.
+fn in_lanes<K: Kernel>(precision: Precision) -> bool {
+    precision == Precision::Fast && fast::in_lanes::<K>()
+}
+
+/// Pushes one result per pair, in order: `four` pushes those of each group of four
+/// consecutive pairs —
+/// `zero` for a group beyond its particles' support squares, the per-pair entry points'
+/// first reject, as cheap here — and `one` on the remainder.
+/// Without `lanes`, `one` on every pair.
+#[inline(always)]
+fn each<T>(
+    pairs: &[Pair],
+    lanes: bool,
+    out: &mut Vec<T>,
+    zero: impl Fn() -> T,
+    mut four: impl FnMut(&[PairRef; 4], &mut Vec<T>),
+    one: impl Fn(&Pair) -> T,
+) {
+    out.clear();
+    if !lanes {
+        out.extend(pairs.iter().map(one));
+        return;
+    }
+    out.reserve(pairs.len());
+    let (groups, rest) = pairs.as_chunks::<4>();
+    for g in groups {
+        if g.iter()
+            .all(|p| fast::beyond_support_square(&p.tri, p.x, p.h))
+        {
+            out.extend([zero(), zero(), zero(), zero()]);
+            continue;
+        }
+        let refs: [PairRef; 4] = [
+            (&g[0].tri, g[0].x, g[0].h),
+            (&g[1].tri, g[1].x, g[1].h),
+            (&g[2].tri, g[2].x, g[2].h),
+            (&g[3].tri, g[3].x, g[3].h),
+        ];
+        four(&refs, out);
+    }
+    out.extend(rest.iter().map(one));
+}
+
+/// [`value_with`] for every pair: `out` is cleared, then holds one result per pair, in order.
+pub fn value_many<K: Kernel>(
+    pairs: &[Pair],
+    precision: Precision,
+    out: &mut Vec<Result<Real, IntegralError>>,
+) {
+    let one = |p: &Pair| value_with::<K>(&p.tri, p.x, p.h, precision);
+    each(
+        pairs,
+        in_lanes::<K>(precision),
+        out,
+        || Ok(0.0),
+        |g, out| {
+            let lanes = pairs::fast4::<K, { fast::VALUE }>(g);
+            let (status, m0) = (lanes.status, lanes.m0());
+            for l in 0..4 {
+                out.push(match status[l] {
+                    Status::Zero => Ok(0.0),
+                    Status::Disc => Ok(1.0),
+                    Status::Edges if m0[l].is_finite() => Ok(m0[l]),
+                    _ => value_with::<K>(g[l].0, g[l].1, g[l].2, precision),
+                });
+            }
+        },
+        one,
+    );
+}
+
+/// [`value_and_gradient_with`] for every pair: `out` is cleared, then holds one result per
+/// pair, in order.
+pub fn value_and_gradient_many<K: Kernel>(
+    pairs: &[Pair],
+    precision: Precision,
+    out: &mut Vec<Result<ValueGradient, IntegralError>>,
+) {
+    let one = |p: &Pair| value_and_gradient_with::<K>(&p.tri, p.x, p.h, precision);
+    let zero = || {
+        Ok(ValueGradient {
+            value: 0.0,
+            gradient: Vector::zeros(),
+        })
+    };
+    each(
+        pairs,
+        in_lanes::<K>(precision),
+        out,
+        zero,
+        |g, out| {
+            let lanes = pairs::fast4::<K, { fast::VALUE_GRADIENT }>(g);
+            let (status, m0, [gx, gy]) = (lanes.status, lanes.m0(), lanes.gradient());
+            let (g0x, g0y) = (lanes.g0[0].to_array(), lanes.g0[1].to_array());
+            for l in 0..4 {
+                let fine =
+                    (m0[l] + g0x[l] + g0y[l]).is_finite() && gx[l].is_finite() && gy[l].is_finite();
+                out.push(match status[l] {
+                    Status::Zero => zero(),
+                    Status::Disc => Ok(ValueGradient {
+                        value: 1.0,
+                        gradient: Vector::zeros(),
+                    }),
+                    Status::Edges if fine => Ok(ValueGradient {
+                        value: m0[l],
+                        gradient: Vector::new(gx[l], gy[l]),
+                    }),
+                    _ => value_and_gradient_with::<K>(g[l].0, g[l].1, g[l].2, precision),
+                });
+            }
+        },
+        one,
+    );
+}
+
+/// [`integrate_with`] (the full barycentric set) for every pair: `out` is cleared, then holds
+/// one result per pair, in order.
+pub fn integrate_many<K: Kernel>(
+    pairs: &[Pair],
+    precision: Precision,
+    out: &mut Vec<Result<TriangleIntegrals, IntegralError>>,
+) {
+    let one = |p: &Pair| integrate_with::<K>(&p.tri, p.x, p.h, precision);
+    each(
+        pairs,
+        in_lanes::<K>(precision),
+        out,
+        || Ok(TriangleIntegrals::zero()),
+        |g, out| {
+            let lanes = pairs::fast4::<K, { fast::ALL }>(g);
+            let (status, full) = (lanes.status, lanes.barycentric(K::G1_DISC));
+            for l in 0..4 {
+                out.push(match status[l] {
+                    Status::Zero => Ok(TriangleIntegrals::zero()),
+                    Status::Disc | Status::Edges if full[l].is_finite() => Ok(full[l]),
+                    _ => integrate_with::<K>(g[l].0, g[l].1, g[l].2, precision),
+                });
+            }
+        },
+        one,
+    );
+}
