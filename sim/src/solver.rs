@@ -90,6 +90,13 @@ struct BcBlock {
     plane_off: Vec<u32>,
     plane: Vec<MlsPlaneTerm>,
     dq: Vec<V2>,
+    /// Scratch of `boundary_contacts`: the block's (particle, triangle) pairs within `h`, in
+    /// order, with each one's particle (index in the block), triangle and closest point, and
+    /// the batch entry points' results.
+    pairs: Vec<integrals::Pair>,
+    contact: Vec<(u32, u32, P2)>,
+    vg: Vec<Result<integrals::ValueGradient, integrals::IntegralError>>,
+    full: Vec<Result<integrals::TriangleIntegrals, integrals::IntegralError>>,
 }
 
 /// Per-step solver statistics.
@@ -534,18 +541,12 @@ impl<K: Kernel> Sim<K> {
                 bc.g0.clear();
                 bc.closest.clear();
                 bc.gk.clear();
+                bc.pairs.clear();
+                bc.contact.clear();
                 let start = b * BLOCK;
-                for (l, (((gb, m0b), wd), wdir)) in gb
-                    .iter_mut()
-                    .zip(m0b.iter_mut())
-                    .zip(wd.iter_mut())
-                    .zip(wdir.iter_mut())
-                    .enumerate()
-                {
-                    bc.off.push(bc.tri.len() as u32);
+                // The block's pairs within `h`, and each particle's closest wall point.
+                for (l, (wd, wdir)) in wd.iter_mut().zip(wdir.iter_mut()).enumerate() {
                     let xi = x[start + l];
-                    let mut m0 = 0.0;
-                    let mut g0 = V2::zeros();
                     let mut dmin = f64::INFINITY;
                     let mut dir = V2::zeros();
                     for &t in tgrid.near(xi) {
@@ -563,21 +564,41 @@ impl<K: Kernel> Sim<K> {
                             dir = if d > 0.0 { (q - xi) / d } else { V2::zeros() };
                         }
                         let tri = Triangle::new(corners[0], corners[1], corners[2]);
+                        bc.pairs.push(integrals::Pair::new(tri, xi, h));
+                        bc.contact.push((l as u32, t, q));
+                    }
+                    *wd = dmin;
+                    *wdir = dir;
+                }
+                // Their integrals at once (four pairs in the SIMD lanes where the kernel and
+                // precision allow; the same numbers as pair by pair): only the terms the model
+                // needs.
+                let barycentric = model == BoundaryModel::MlsBarycentric;
+                if barycentric {
+                    integrals::integrate_many::<K>(&bc.pairs, precision, &mut bc.full);
+                } else {
+                    integrals::value_and_gradient_many::<K>(&bc.pairs, precision, &mut bc.vg);
+                }
+                let mut c = 0;
+                for (l, (gb, m0b)) in gb.iter_mut().zip(m0b.iter_mut()).enumerate() {
+                    bc.off.push(bc.tri.len() as u32);
+                    let mut m0 = 0.0;
+                    let mut g0 = V2::zeros();
+                    while c < bc.contact.len() && bc.contact[c].0 as usize == l {
+                        let (_, t, q) = bc.contact[c];
                         // Errors only come from non-finite input, which the step checks
                         // catch; such a triangle contributes nothing.
-                        let (tm0, tg0, gk) = match model {
-                            BoundaryModel::MlsBarycentric => {
-                                match integrals::integrate_with::<K>(&tri, xi, h, precision) {
-                                    Ok(r) => (r.value(), r.gradient(), Some(r.gradient_weights())),
-                                    Err(_) => continue,
-                                }
-                            }
-                            _ => match integrals::value_and_gradient_with::<K>(
-                                &tri, xi, h, precision,
-                            ) {
-                                Ok(r) => (r.value, r.gradient, None),
-                                Err(_) => continue,
-                            },
+                        let r = if barycentric {
+                            bc.full[c]
+                                .as_ref()
+                                .ok()
+                                .map(|r| (r.value(), r.gradient(), Some(r.gradient_weights())))
+                        } else {
+                            bc.vg[c].as_ref().ok().map(|r| (r.value, r.gradient, None))
+                        };
+                        c += 1;
+                        let Some((tm0, tg0, gk)) = r else {
+                            continue;
                         };
                         m0 += tm0;
                         g0 += tg0;
@@ -592,8 +613,6 @@ impl<K: Kernel> Sim<K> {
                     }
                     *gb = g0 * rho0;
                     *m0b = m0;
-                    *wd = dmin;
-                    *wdir = dir;
                 }
                 bc.off.push(bc.tri.len() as u32);
             });
