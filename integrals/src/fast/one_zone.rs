@@ -285,7 +285,7 @@ pub(super) fn recurrence_sums<P: Piece, const TM: u8>(
             mac(&mut w, (t + 1) as Real * c[t + 1] * b, j1);
         }
         // (The powers `Δρᵗ` go unused: `ΔF` is evaluated after the loop, which keeps the
-        // loop's live state within the SSE2 registers.)
+        // loop's live state small: within the 16 registers of an SSE2 build.)
         let _ = dr;
     });
     (d * m0, m1, w)

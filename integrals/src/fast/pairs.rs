@@ -300,14 +300,15 @@ fn chord_yx((d, a, b, live): (F4, F4, F4, F4)) -> (F4, F4) {
 #[inline(always)]
 fn angle_of(re: F4, im: F4, turns: F4, yx: &[(F4, F4); 3]) -> F4 {
     let theta = atan2_4(im, re) + std::f64::consts::TAU * turns;
-    let small = (re.abs() + im.abs()).simd_lt(F4::splat(1e-280));
-    if small.any() {
+    // (As `angle_sum`'s test `≥ 1e-280`, negated.)
+    let kept = (re.abs() + im.abs()).simd_ge(F4::splat(1e-280));
+    if !kept.all() {
         let each = sum3([
             atan2_4(yx[0].0, yx[0].1),
             atan2_4(yx[1].0, yx[1].1),
             atan2_4(yx[2].0, yx[2].1),
         ]);
-        small.select(each, theta)
+        kept.select(theta, each)
     } else {
         theta
     }

@@ -5,7 +5,7 @@
 //! `unsafe` (which this workspace forbids) and without run-time feature detection.
 //!
 //! Arithmetic is the IEEE operation lane by lane (`wide` fuses nothing unless asked to with
-//! `mul_add`, which this crate does not call). [`ln_ratio4`] is fdlibm's `log` in lanes: `wide`'s own
+//! `mul_add`, which this crate does not call). [`ln_ratio4`] is after fdlibm's `log`, in lanes: `wide`'s own
 //! `ln` emulates 64-bit integer comparisons lane by lane on SSE2 and costs more than three
 //! calls of `std`'s.
 
@@ -15,9 +15,10 @@ use wide::u64x4;
 pub(super) type F4 = wide::f64x4;
 
 /// `ln(n/d)` for positive, finite, normal lanes `n`, `d` (the fast path's ratios
-/// `(b + ρ_b)/(a + ρ_a)`), with one division: fdlibm's `e_log.c` (Sun Microsystems, 1993) in
-/// lanes, on the ratio of the mantissas. `n = mₙ 2^kₙ`, `d = m_d 2^k_d` with `mₙ, m_d ∈ [1, 2)`;
-/// `mₙ` halved or doubled so that `m = mₙ/m_d ∈ [√½, √2)` (exactly), `k` the difference of the
+/// `(b + ρ_b)/(a + ρ_a)`), with one division, after fdlibm's `e_log.c` (Sun Microsystems, 1993),
+/// in lanes, on the ratio of the mantissas. `n = mₙ 2^kₙ`, `d = m_d 2^k_d` with `mₙ, m_d ∈ [1, 2)`;
+/// `mₙ` halved or doubled (exactly) so that `m = mₙ/m_d ∈ [√½, √2)` (to an ulp at the ends: the
+/// cut is the rounded `√2 m_d`), `k` the difference of the
 /// exponents; then `s = (mₙ − m_d)/(mₙ + m_d)` (the difference exact: Sterbenz), and
 /// `ln m = 2s + s R(s²)` with fdlibm's minimax `R`, `k ln 2` in two parts. Within two ulps of
 /// `ln(n/d)` — and more accurate than `ln` of the rounded quotient for ratios near 1 (short
@@ -168,36 +169,64 @@ mod tests {
         }
     }
 
-    /// `ln(n/d)` against `ln` of the quotient in double-double (`q + q_lo`, the remainder
-    /// exact by a fused product: `ln q + q_lo/q`): within two ulps, over ratios near 1 (short
-    /// pieces), of every size (up to about 1e280 in the fast path; tested wider) and across
-    /// the reduction's boundaries; 0 for equal lanes (the empty ones).
+    /// `ln(n/d)` from the mantissas' quotient in double-double (`q + q_lo`, the remainder exact
+    /// by a fused product: `ln q + q_lo/q`) and the exponents' difference times `ln 2` (in two
+    /// parts): for normal `n`, `d`, within about an ulp (each part within half an ulp of its
+    /// own, no cancellation between them).
+    fn reference_ln_ratio(n: f64, d: f64) -> f64 {
+        let split = |x: f64| {
+            let e = ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023;
+            (f64::from_bits((x.to_bits() & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000), e)
+        };
+        let ((mn, en), (md, ed)) = (split(n), split(d));
+        // (The quotient brought to [√½, √2] by an exact factor 2^∓1: no cancellation against
+        // `k ln 2`.)
+        let (mn, en) = if mn > std::f64::consts::SQRT_2 * md {
+            (mn * 0.5, en + 1)
+        } else if mn * std::f64::consts::SQRT_2 < md {
+            (mn * 2.0, en - 1)
+        } else {
+            (mn, en)
+        };
+        let q = mn / md;
+        let lo = (-q).mul_add(md, mn) / md;
+        let k = (en - ed) as f64;
+        let (ln2_hi, ln2_lo) = (
+            f64::from_bits(0x3fe6_2e42_fee0_0000),
+            f64::from_bits(0x3dea_39ef_3579_3c76),
+        );
+        k * ln2_hi + (q.ln() + (lo / q + k * ln2_lo))
+    }
+
+    /// `ln(n/d)` against [`reference_ln_ratio`]: within two ulps of the result, over ratios
+    /// near 1 (short pieces), of every size (up to about 1e280 in the fast path; tested to
+    /// 2^±1800) and across the reduction's boundaries; 0 for equal lanes (the empty ones).
     #[test]
     fn ln_ratio4_is_within_two_ulps() {
+        let ulp = |x: f64| f64::from_bits(x.abs().to_bits() + 1) - x.abs();
         let mut s = 7;
         let mut worst: f64 = 0.0;
+        let mut widest: f64 = 0.0;
         for i in 0..200_000 {
             let mut d = [0.0; 4];
             let n: [f64; 4] = std::array::from_fn(|l| {
                 let u = lcg(&mut s);
-                d[l] = (1.0 + lcg(&mut s)) * ((lcg(&mut s) - 0.5) * 1000.0).exp2();
-                let r = match (i + l) % 4 {
+                d[l] = (1.0 + lcg(&mut s)) * ((lcg(&mut s) - 0.5) * 1800.0).exp2();
+                match (i + l) % 4 {
                     // near 1: short pieces
-                    0 => 1.0 + (u - 0.5) * 1e-3,
-                    1 => (1.0 + u) * ((lcg(&mut s) - 0.5) * 1000.0).exp2(),
-                    2 => std::f64::consts::SQRT_2 * (1.0 + (u - 0.5) * 1e-12),
-                    _ => 0.5 + 2.0 * u,
-                };
-                d[l] * r
+                    0 => d[l] * (1.0 + (u - 0.5) * 1e-3),
+                    // any ratio: n and d on their own
+                    1 => (1.0 + u) * ((lcg(&mut s) - 0.5) * 1800.0).exp2(),
+                    2 => d[l] * (std::f64::consts::SQRT_2 * (1.0 + (u - 0.5) * 1e-12)),
+                    _ => d[l] * (0.5 + 2.0 * u),
+                }
             });
             let got = super::ln_ratio4(F4::new(n), F4::new(d)).to_array();
             for k in 0..4 {
-                let q = n[k] / d[k];
-                let lo = (-q).mul_add(d[k], n[k]) / d[k];
-                let want = q.ln() + lo / q;
-                let ulp = f64::EPSILON * want.abs();
-                let err = (got[k] - want).abs() / ulp.max(f64::MIN_POSITIVE);
+                let want = reference_ln_ratio(n[k], d[k]);
+                let err = (got[k] - want).abs() / ulp(want).max(f64::MIN_POSITIVE);
                 worst = worst.max(err);
+                widest = widest.max(want.abs());
                 assert!(
                     err <= 2.0,
                     "ln({:e}/{:e}): {} against {}",
@@ -209,6 +238,7 @@ mod tests {
             }
         }
         assert!(worst > 0.0, "the comparison must see some rounding");
+        assert!(widest > 1000.0, "ratios up to 2^±1800: {widest}");
         let x = F4::new([1.0, 3.0, 1e-280, 1e280]);
         assert_eq!(super::ln_ratio4(x, x).to_array(), [0.0; 4]);
         for (n, d) in [
@@ -218,10 +248,7 @@ mod tests {
         ] {
             let l = super::ln_ratio4(F4::splat(n), F4::splat(d)).to_array()[0];
             let want = n.ln() - d.ln();
-            assert!(
-                (l - want).abs() <= 2.0 * f64::EPSILON * want.abs(),
-                "ln({n:e}/{d:e})"
-            );
+            assert!((l - want).abs() <= 2.0 * ulp(want), "ln({n:e}/{d:e})");
         }
     }
 
