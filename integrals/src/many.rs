@@ -4,11 +4,11 @@
 //! Each result equals that of the per-pair entry point ([`crate::value_with`],
 //! [`crate::value_and_gradient_with`], [`crate::integrate_with`]) for the same pair and
 //! [`Precision`] (to the sign of a zero). With [`Precision::Fast`] and a kernel of one piece
-//! (the Wendland functions, `poly6`), four pairs share the SIMD lanes, one pair per lane
-//! (`crate::fast::pairs`): every lane does useful work, and how each triangle falls across
-//! its particle's support is a select instead of a branch. Pairs the fast path does not
-//! settle — and every pair for other kernels or with [`Precision::Exact`] — go through the
-//! per-pair entry point.
+//! (the Wendland functions, `poly6`) or one the fast path sums as one-zone parts (the
+//! B-splines), four pairs share the SIMD lanes, one pair per lane (`crate::fast::pairs`):
+//! every lane does useful work, and how each triangle falls across its particle's support is
+//! a select instead of a branch. Pairs the fast path does not settle — and every pair for
+//! other kernels or with [`Precision::Exact`] — go through the per-pair entry point.
 //!
 //! # Example
 //! ```

@@ -2,8 +2,9 @@
 //! the per-pair ones: the same result for every pair — the same number (as `f64`, so up to the
 //! sign of a zero) or the same error — whatever the pairs beside it in its group of four.
 //!
-//! With `Precision::Fast` and a kernel of one piece, four pairs share the SIMD lanes; the
-//! lanes repeat the per-pair path's arithmetic operation for operation, so nothing looser
+//! With `Precision::Fast` and a kernel of one piece (or the B-splines, as one-zone parts), four
+//! pairs share the SIMD lanes; the lanes repeat the per-pair path's arithmetic operation for
+//! operation, so nothing looser
 //! than equality is asked. The pairs mix every way a triangle can fall across the support
 //! (outside, inside, straddling, containing it), the hard cases of the fast path's checks
 //! (particles on edges' lines and at vertices, vertices on the support circle, small
@@ -149,7 +150,7 @@ fn check(k: BuiltIn, pairs: &[Pair], precision: Precision) {
     });
 }
 
-/// Every kernel, `Fast`: the kernels of one piece in lanes, the others pair by pair.
+/// Every kernel, `Fast`: all six built-ins in lanes (the B-splines as one-zone parts).
 #[test]
 fn batches_equal_the_per_pair_entry_points() {
     let pairs = pairs(12_000, 17);

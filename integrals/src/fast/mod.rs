@@ -195,9 +195,10 @@ const fn supported(poly: &[[&[Real]; 4]]) -> bool {
     poly.len() <= ZONES
 }
 
-/// Whether [`pairs::fast4`] serves `K` (a kernel of one piece, [`one_zone::applies`]).
+/// Whether [`pairs::fast4`] serves `K`: a kernel of one piece ([`one_zone::applies`]) or
+/// one in one-zone parts ([`one_zone::applies_in_parts`]).
 pub(crate) const fn in_lanes<K: Kernel>() -> bool {
-    <K as FastPlan>::ONE_ZONE
+    <K as FastPlan>::ONE_ZONE || <K as FastPlan>::IN_PARTS
 }
 
 /// Per-zone tables of a kernel's `Φ` coefficients, computed at compile time.

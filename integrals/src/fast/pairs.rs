@@ -1,6 +1,6 @@
-//! Four (particle, triangle) pairs in lanes, for the kernels of one piece: the arithmetic of
-//! [`super::one_zone`] with lane `l` holding pair `l` (one edge at a time) instead of edge
-//! `l` of one pair.
+//! Four (particle, triangle) pairs in lanes, for the kernels of one piece and those in
+//! one-zone parts (the B-splines): the arithmetic of [`super::one_zone`] with lane `l` holding
+//! pair `l` (one edge at a time) instead of edge `l` of one pair.
 //!
 //! # Why
 //! One pair fills three of the four lanes (lane 3 is a dummy edge), and its scalar parts —
@@ -18,7 +18,9 @@
 //! general path (invalid input, small elements, slivers, a particle on an edge's line) are
 //! marked [`Status::Fallback`] and left to the per-pair entry points.
 
-use super::one_zone::{chord, edge_terms, recurrence_sums, vertex_f, Piece, Whole};
+use super::one_zone::{
+    chord, edge_terms, recurrence_sums, vertex_f, EdgeTerms, Part, Piece, Whole,
+};
 use super::simd::atan2_4;
 use super::{box_beyond_lanes, needs_direct_forms_lanes, F4, REJECT_MARGIN};
 use crate::integrate::U_LIMIT;
@@ -73,12 +75,29 @@ fn sum3(v: [F4; 3]) -> F4 {
     (v[0] + v[1]) + v[2]
 }
 
-/// The fast path for four pairs and a kernel of one piece ([`super::one_zone::applies`]):
-/// [`super::beyond_support_square`], [`super::fast_or_none`]'s checks and
-/// [`super::one_zone::fast`], lane by lane, for the primitives `TM`.
+/// The four pairs in the particles' frames, with [`super::beyond_support_square`]'s and
+/// [`super::fast_or_none`]'s checks and the edges at the support radius
+/// ([`super::one_zone`]'s `edge_lanes`), lane by lane.
+struct Setup {
+    beyond: F4,
+    ok: F4,
+    cross_in: F4,
+    area2: F4,
+    sigma: F4,
+    ux: [F4; 3],
+    uy: [F4; 3],
+    wx: [F4; 3],
+    wy: [F4; 3],
+    /// `|u|²` and `|u|` per vertex.
+    ra2: [F4; 3],
+    r: [F4; 3],
+    e: [EdgeTerms; 3],
+    h: F4,
+}
+
+/// [`Setup`], the cross products exact where a coordinate exceeds `far` (that of `edge_lanes`).
 #[inline(always)]
-pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
-    let terms = super::terms_of(TM);
+fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
     let zero = F4::splat(0.0);
     let one = F4::splat(1.0);
     let vx = [
@@ -127,61 +146,135 @@ pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
     // (A zero area: the per-pair path's exact predicate decides.)
     ok &= area2.simd_ne(zero);
     let sigma = area2.simd_lt(zero).select(F4::splat(-1.0), one);
-    // `edge_lanes` and `chords`, one edge at a time (so that little is live at once), every
-    // per-pair sum over the edges in the per-pair path's order: |u|² and |u| once per vertex.
+    // `edge_lanes`, one edge at a time: |u|² and |u| once per vertex.
     let ra2 = [
         ux[0] * ux[0] + uy[0] * uy[0],
         ux[1] * ux[1] + uy[1] * uy[1],
         ux[2] * ux[2] + uy[2] * uy[2],
     ];
-    let two = F4::splat(2.0);
+    let r = [ra2[0].sqrt(), ra2[1].sqrt(), ra2[2].sqrt()];
+    let far_at = F4::splat(far);
     let mut far = zero.simd_ne(zero);
     for c in ux.iter().chain(&uy) {
-        far |= c.abs().simd_gt(two);
+        far |= c.abs().simd_gt(far_at);
     }
     let far = far.to_bitmask();
-    let ra = [
-        ra2[0].sqrt().fast_min(one),
-        ra2[1].sqrt().fast_min(one),
-        ra2[2].sqrt().fast_min(one),
+    let e = [
+        edge_terms(
+            [ux[0], uy[0], wx[0], wy[0], ux[1], uy[1]],
+            ra2[0],
+            ra2[1],
+            far,
+        ),
+        edge_terms(
+            [ux[1], uy[1], wx[1], wy[1], ux[2], uy[2]],
+            ra2[1],
+            ra2[2],
+            far,
+        ),
+        edge_terms(
+            [ux[2], uy[2], wx[2], wy[2], ux[0], uy[0]],
+            ra2[2],
+            ra2[0],
+            far,
+        ),
     ];
+    let mut cross_in = zero.simd_eq(zero);
+    for ek in &e {
+        // (An edge whose squared length underflows: the general path.)
+        ok &= ek.l2.simd_gt(zero);
+        cross_in &= (sigma * ek.cr).simd_gt(zero);
+    }
+    Setup {
+        beyond,
+        ok,
+        cross_in,
+        area2,
+        sigma,
+        ux,
+        uy,
+        wx,
+        wy,
+        ra2,
+        r,
+        e,
+        h,
+    }
+}
+
+/// One part's chords ([`super::one_zone`]'s `chords` at radius `b = 1/ib`, lane by lane): its
+/// primitives (orientation applied), the lanes where a chord reaches into its disc, and those
+/// it hands to the general path (small elements, slivers, a particle on an edge's line).
+struct PartLanes {
+    m0: F4,
+    m1: [F4; 2],
+    g0: [F4; 2],
+    g1: [F4; 3],
+    live: F4,
+    fall: F4,
+}
+
+#[inline(always)]
+fn part4<P: Piece, const TM: u8>(g: &Setup, ib: Real) -> PartLanes {
+    let terms = super::terms_of(TM);
+    let zero = F4::splat(0.0);
+    let one = F4::splat(1.0);
+    // (`part`'s `area2 * ib * ib`; exact at the support radius, `ib = 1`.)
+    let area2 = g.area2 * ib * ib;
+    let ib2 = ib * ib;
+    let ra2 = [g.ra2[0] * ib2, g.ra2[1] * ib2, g.ra2[2] * ib2];
+    let ra = [
+        (g.r[0] * ib).fast_min(one),
+        (g.r[1] * ib).fast_min(one),
+        (g.r[2] * ib).fast_min(one),
+    ];
+    let ch: [(F4, F4, F4, F4); 3] = std::array::from_fn(|k| {
+        let e = &g.e[k];
+        chord(e.cr * ib, e.l2, e.il, e.s0 * ib, e.s1 * ib)
+    });
+    let live = ch[0].3 | ch[1].3 | ch[2].3;
+    let r2_min = ra2[0].fast_min(ra2[1]).fast_min(ra2[2]);
+    let l2_max = g.e[0].l2.fast_max(g.e[1].l2).fast_max(g.e[2].l2) * F4::splat(ib2);
+    let tiny = F4::splat(1e-280);
+    let mut fall = needs_direct_forms_lanes(l2_max, r2_min, area2);
+    for (e, c) in g.e.iter().zip(&ch) {
+        let cr = e.cr * ib;
+        fall |= c.3 & (cr * cr).simd_le(tiny * e.l2);
+    }
+    let mut out = PartLanes {
+        m0: zero,
+        m1: [zero; 2],
+        g0: [zero; 2],
+        g1: [zero; 3],
+        live,
+        fall,
+    };
+    if !live.any() {
+        // (No chord in any lane: every pair's part is its whole disc or nothing.)
+        return out;
+    }
     let fv = if terms.g1 {
         [
-            vertex_f::<Whole<K>, TM>(ra[0]),
-            vertex_f::<Whole<K>, TM>(ra[1]),
-            vertex_f::<Whole<K>, TM>(ra[2]),
+            vertex_f::<P, TM>(ra[0]),
+            vertex_f::<P, TM>(ra[1]),
+            vertex_f::<P, TM>(ra[2]),
         ]
     } else {
         [zero; 3]
     };
-    let tiny = F4::splat(1e-280);
-    let all = zero.simd_eq(zero);
-    let (mut cross_in, mut any_live, mut line) = (all, !all, !all);
-    let mut l2_max = zero;
-    // Sums over the edges: M0's polynomial part, M1 (along ν: `e_y`, `−e_x`), G0, G1's `p`,
-    // `q`, `r`; the chords' complex product and half-turns, and each chord's `(y, x)`.
+    // Sums over the edges in the per-pair path's order: M0's polynomial part, M1 (along ν:
+    // `e_y`, `−e_x`), G0, G1's `p`, `q`, `r`; the chords' complex product and half-turns, and
+    // each chord's `(y, x)`.
     let (mut m0, mut m1x, mut m1y, mut g0x, mut g0y) = (zero, zero, zero, zero, zero);
     let (mut gp, mut gq, mut gr) = (zero, zero, zero);
-    let (mut re, mut im) = (zero, zero);
-    let mut turns = zero;
+    let (mut re, mut im, mut turns) = (zero, zero, zero);
     let mut yx = [(zero, zero); 3];
     for k in 0..3 {
         let n = (k + 1) % 3;
-        let e = edge_terms(
-            [ux[k], uy[k], wx[k], wy[k], ux[n], uy[n]],
-            ra2[k],
-            ra2[n],
-            far,
-        );
-        // (An edge whose squared length underflows: the general path.)
-        ok &= e.l2.simd_gt(zero);
-        cross_in &= (sigma * e.cr).simd_gt(zero);
-        l2_max = if k == 0 { e.l2 } else { l2_max.fast_max(e.l2) };
-        let c = chord(e.cr, e.l2, e.il, e.s0, e.s1);
-        let (d, a, b, live) = c;
-        any_live |= live;
-        line |= live & (e.cr * e.cr).simd_le(tiny * e.l2);
-        let (sm0, sm1, sw) = recurrence_sums::<Whole<K>, TM>(live, d, a, ra[k], b, ra[n]);
+        let e = &g.e[k];
+        let c = ch[k];
+        let (d, a, b, lv) = c;
+        let (sm0, sm1, sw) = recurrence_sums::<P, TM>(lv, d, a, ra[k], b, ra[n]);
         let add = |acc: F4, v: F4| if k == 0 { v } else { acc + v };
         m0 = add(m0, sm0);
         if terms.m1 {
@@ -193,7 +286,7 @@ pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
             g0y = add(g0y, e.ex * sw);
         }
         if terms.g1 {
-            let f = live & (fv[n] - fv[k]);
+            let f = lv & (fv[n] - fv[k]);
             let da = d * sw;
             let (ex, ey) = (e.ex, e.ey);
             let (c2, s2) = (ex * ex - ey * ey, (ex + ex) * ey);
@@ -216,44 +309,121 @@ pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
             (re, im) = (nre, nim);
         }
     }
-    let r2_min = ra2[0].fast_min(ra2[1]).fast_min(ra2[2]);
-    let direct = needs_direct_forms_lanes(l2_max, r2_min, area2);
     let whole = ra2[0].simd_le(one) & ra2[1].simd_le(one) & ra2[2].simd_le(one);
-    // M0: as `chords` does it.
-    if (!whole & any_live).any() {
+    // M0: as `chords` does it (the part's disc `2π F(1)`, exactly 1 for a whole kernel).
+    if (!whole & live).any() {
         let theta = angle_of(re, im, turns, &yx);
-        let f1 = <Whole<K> as Piece>::F1;
+        let f1 = P::F1;
+        let disc = if P::WHOLE {
+            g.sigma
+        } else {
+            g.sigma * (std::f64::consts::TAU * f1)
+        };
         let open = m0 - f1 * theta;
-        let open = cross_in.select(open + sigma, open);
+        let open = g.cross_in.select(open + disc, open);
         m0 = whole.select(m0, open);
     }
+    // `oriented` (by the scaled area's sign: the same).
+    let neg = area2.simd_lt(zero);
+    out.m0 = flip(neg, m0);
+    out.m1 = [flip(neg, m1x), flip(neg, -m1y)];
+    out.g0 = [flip(neg, -g0x), flip(neg, g0y)];
+    out.g1 = [
+        flip(neg, m0 - (gp + gq)),
+        flip(neg, gr),
+        flip(neg, m0 - (gp - gq)),
+    ];
+    out
+}
+
+/// The fast path for four pairs ([`super::fast_or_none`] lane by lane): a kernel of one piece
+/// as [`super::one_zone::fast`], a piecewise one as `fast_in_parts` (its one-zone parts, the
+/// outer one deciding the pairs that miss the support or hold all of it), for the primitives
+/// `TM`.
+#[inline(always)]
+pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
+    let zero = F4::splat(0.0);
+    let n = K::BREAKPOINTS.len();
+    let whole = <K as super::FastPlan>::ONE_ZONE;
+    let g = setup(pairs, if whole { 2.0 } else { 2.0 * K::BREAKPOINTS[0] });
+    let outer = if whole {
+        part4::<Whole<K>, TM>(&g, 1.0)
+    } else if n == 3 {
+        part4::<Part<K, 2>, TM>(&g, 1.0)
+    } else {
+        part4::<Part<K, 1>, TM>(&g, 1.0)
+    };
     let mut out = Lanes {
         status: [Status::Fallback; 4],
-        m0,
-        m1: [m1x, -m1y],
-        g0: [-g0x, g0y],
-        g1: [m0 - (gp + gq), gr, m0 - (gp - gq)],
-        u: [[ux[0], uy[0]], [ux[1], uy[1]], [ux[2], uy[2]]],
-        w: [[wx[0], wy[0]], [wx[1], wy[1]], [wx[2], wy[2]]],
-        h,
+        m0: outer.m0,
+        m1: outer.m1,
+        g0: outer.g0,
+        g1: outer.g1,
+        u: [[g.ux[0], g.uy[0]], [g.ux[1], g.uy[1]], [g.ux[2], g.uy[2]]],
+        w: [[g.wx[0], g.wy[0]], [g.wx[1], g.wy[1]], [g.wx[2], g.wy[2]]],
+        h: g.h,
     };
-    // `oriented`.
-    let neg = area2.simd_lt(zero);
-    out.m0 = flip(neg, out.m0);
-    for c in 0..2 {
-        out.m1[c] = flip(neg, out.m1[c]);
-        out.g0[c] = flip(neg, out.g0[c]);
-    }
-    for c in 0..3 {
-        out.g1[c] = flip(neg, out.g1[c]);
+    let mut fall = outer.fall;
+    if !whole && (outer.live & g.ok & !g.beyond).any() {
+        // `fast_in_parts`: the sum from zero, the outer part (`b = 1`), then the inner ones
+        // scaled back (`M1` by `b`, `G0` by `1/b`); a part without chords adds its disc where
+        // the particle is inside, nothing elsewhere.
+        let mut sum = [zero; 8];
+        let mut add = |p: &PartLanes, b: Real, f1: Real| {
+            let ib = 1.0 / b;
+            let v = [
+                p.m0,
+                F4::splat(b) * p.m1[0],
+                F4::splat(b) * p.m1[1],
+                F4::splat(ib) * p.g0[0],
+                F4::splat(ib) * p.g0[1],
+                p.g1[0],
+                p.g1[1],
+                p.g1[2],
+            ];
+            let m0 = F4::splat(std::f64::consts::TAU * f1);
+            let disc = [m0, zero, zero, zero, zero, m0, zero, m0];
+            let inside = !p.live & g.cross_in;
+            for c in 0..8 {
+                let with = p.live.select(sum[c] + v[c], sum[c] + disc[c]);
+                sum[c] = (p.live | inside).select(with, sum[c]);
+            }
+            fall |= p.live & p.fall;
+        };
+        let f1 = |j: usize| {
+            if j == 0 {
+                <Part<K, 0> as Piece>::F1
+            } else if j == 1 {
+                <Part<K, 1> as Piece>::F1
+            } else {
+                <Part<K, 2> as Piece>::F1
+            }
+        };
+        add(&outer, 1.0, f1(n - 1));
+        add(
+            &part4::<Part<K, 0>, TM>(&g, 1.0 / K::BREAKPOINTS[0]),
+            K::BREAKPOINTS[0],
+            f1(0),
+        );
+        if n == 3 {
+            add(
+                &part4::<Part<K, 1>, TM>(&g, 1.0 / K::BREAKPOINTS[1]),
+                K::BREAKPOINTS[1],
+                f1(1),
+            );
+        }
+        out.m0 = sum[0];
+        out.m1 = [sum[1], sum[2]];
+        out.g0 = [sum[3], sum[4]];
+        out.g1 = [sum[5], sum[6], sum[7]];
     }
     // The outcome, in the per-pair path's order.
-    let (beyond, ok, any_live, cross_in, fall) = (
-        beyond.to_bitmask(),
-        ok.to_bitmask(),
-        any_live.to_bitmask(),
-        cross_in.to_bitmask(),
-        (direct | line).to_bitmask(),
+    let (beyond, ok, live, cross_in, fall) = (
+        g.beyond.to_bitmask(),
+        g.ok.to_bitmask(),
+        outer.live.to_bitmask(),
+        g.cross_in.to_bitmask(),
+        fall.to_bitmask(),
     );
     for (l, st) in out.status.iter_mut().enumerate() {
         let on = |m: u32| m >> l & 1 != 0;
@@ -261,7 +431,7 @@ pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
             Status::Zero
         } else if !on(ok) {
             Status::Fallback
-        } else if !on(any_live) {
+        } else if !on(live) {
             if on(cross_in) {
                 Status::Disc
             } else {

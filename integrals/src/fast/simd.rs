@@ -176,7 +176,10 @@ mod tests {
     fn reference_ln_ratio(n: f64, d: f64) -> f64 {
         let split = |x: f64| {
             let e = ((x.to_bits() >> 52) & 0x7ff) as i64 - 1023;
-            (f64::from_bits((x.to_bits() & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000), e)
+            (
+                f64::from_bits((x.to_bits() & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000),
+                e,
+            )
         };
         let ((mn, en), (md, ed)) = (split(n), split(d));
         // (The quotient brought to [√½, √2] by an exact factor 2^∓1: no cancellation against
