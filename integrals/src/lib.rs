@@ -3,7 +3,9 @@
 //! Declare a kernel by its polynomial with [`kernel!`]; the macro derives, in exact rational
 //! arithmetic, the closed-form antiderivatives of every boundary sub-integral and emits them as
 //! Rust. At run time, [`integrate`] (and the cheaper [`value`] and [`value_and_gradient`])
-//! evaluates the integrals of one particle against one triangle.
+//! evaluates the integrals of one particle against one triangle; [`integrate_many`] (and
+//! [`value_many`], [`value_and_gradient_many`]) those of many pairs at once, four to the SIMD
+//! lanes with [`Precision::Fast`], with the same results.
 //!
 //! # Example
 //! ```
