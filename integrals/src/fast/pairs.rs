@@ -202,7 +202,7 @@ fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
     }
 }
 
-/// One part's chords ([`super::one_zone`]'s `chords` at radius `b = 1/ib`, lane by lane): its
+/// One part's chords ([`super::one_zone`]'s `chords` at its radius `b`, lane by lane): its
 /// primitives (orientation applied), the lanes where a chord reaches into its disc, and those
 /// it hands to the general path (small elements, slivers, a particle on an edge's line).
 struct PartLanes {
@@ -212,11 +212,16 @@ struct PartLanes {
     g1: [F4; 3],
     live: F4,
     fall: F4,
+    /// The radius `b`, `1/b`, and `F_Q(1)` (the part's disc is `2π F_Q(1)`).
+    b: Real,
+    ib: Real,
+    f1: Real,
 }
 
 #[inline(always)]
-fn part4<P: Piece, const TM: u8>(g: &Setup, ib: Real) -> PartLanes {
+fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
     let terms = super::terms_of(TM);
+    let ib = 1.0 / b;
     let zero = F4::splat(0.0);
     let one = F4::splat(1.0);
     // (`part`'s `area2 * ib * ib`; exact at the support radius, `ib = 1`.)
@@ -248,6 +253,9 @@ fn part4<P: Piece, const TM: u8>(g: &Setup, ib: Real) -> PartLanes {
         g1: [zero; 3],
         live,
         fall,
+        b,
+        ib,
+        f1: P::F1,
     };
     if !live.any() {
         // (No chord in any lane: every pair's part is its whole disc or nothing.)
@@ -369,8 +377,8 @@ pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
         // scaled back (`M1` by `b`, `G0` by `1/b`); a part without chords adds its disc where
         // the particle is inside, nothing elsewhere.
         let mut sum = [zero; 8];
-        let mut add = |p: &PartLanes, b: Real, f1: Real| {
-            let ib = 1.0 / b;
+        let mut add = |p: &PartLanes| {
+            let (b, ib) = (p.b, p.ib);
             let v = [
                 p.m0,
                 F4::splat(b) * p.m1[0],
@@ -381,7 +389,7 @@ pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
                 p.g1[1],
                 p.g1[2],
             ];
-            let m0 = F4::splat(std::f64::consts::TAU * f1);
+            let m0 = F4::splat(std::f64::consts::TAU * p.f1);
             let disc = [m0, zero, zero, zero, zero, m0, zero, m0];
             let inside = !p.live & g.cross_in;
             for c in 0..8 {
@@ -390,27 +398,10 @@ pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
             }
             fall |= p.live & p.fall;
         };
-        let f1 = |j: usize| {
-            if j == 0 {
-                <Part<K, 0> as Piece>::F1
-            } else if j == 1 {
-                <Part<K, 1> as Piece>::F1
-            } else {
-                <Part<K, 2> as Piece>::F1
-            }
-        };
-        add(&outer, 1.0, f1(n - 1));
-        add(
-            &part4::<Part<K, 0>, TM>(&g, 1.0 / K::BREAKPOINTS[0]),
-            K::BREAKPOINTS[0],
-            f1(0),
-        );
+        add(&outer);
+        add(&part4::<Part<K, 0>, TM>(&g, K::BREAKPOINTS[0]));
         if n == 3 {
-            add(
-                &part4::<Part<K, 1>, TM>(&g, 1.0 / K::BREAKPOINTS[1]),
-                K::BREAKPOINTS[1],
-                f1(1),
-            );
+            add(&part4::<Part<K, 1>, TM>(&g, K::BREAKPOINTS[1]));
         }
         out.m0 = sum[0];
         out.m1 = [sum[1], sum[2]];

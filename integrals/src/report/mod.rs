@@ -427,7 +427,8 @@ fn eval<S: Subject>(s: &S, m: &Method, c: &Case, particles: Option<&Particles>) 
     let ok = "suite input is valid";
     match m {
         Method::Analytic(e, p) => closed(s, *e, *p, tri, x, h),
-        // (Evaluated for all cases at once in `measure`.)
+        // (`measure` evaluates the batch rows through the batch entry points, all cases at
+        // once; their results equal these, the per-pair ones.)
         Method::Batch(e) => closed(s, *e, Precision::Fast, tri, x, h),
         Method::Rule(r) => r.apply_with(s, tri, x, h),
         Method::PolarGauss(n) => Full::from_reference(&s.polar(tri, x, h, *n).expect(ok), h),
