@@ -13,7 +13,7 @@ use crate::geometry::{classify, Situation, Triangle};
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
 use crate::scalar::Scalar;
-use crate::{sliver, small_element};
+use crate::{reject, sliver, small_element};
 
 /// All integrals of one particle against one triangle: barycentric value and gradient weights.
 ///
@@ -134,7 +134,7 @@ pub(crate) fn normalize(
     // above the rounding of (v − x)/h, lies beyond the support square.
     let ux = tri.vertices.map(|v| (v.x - x.x) / h);
     let uy = tri.vertices.map(|v| (v.y - x.y) / h);
-    if fast::box_beyond(&ux, &uy, fast::REJECT_MARGIN) {
+    if reject::box_beyond(&ux, &uy, reject::REJECT_MARGIN) {
         return Ok(None);
     }
     if tri.is_degenerate() {
@@ -267,7 +267,7 @@ pub fn value_with<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<Real, IntegralError> {
-    if fast::beyond_support_square(tri, x, h) {
+    if reject::outside_support(tri, x, h) {
         return Ok(0.0);
     }
     value_with_full::<K>(tri, x, h, precision)
@@ -317,7 +317,7 @@ pub fn value_and_gradient_with<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<ValueGradient, IntegralError> {
-    if fast::beyond_support_square(tri, x, h) {
+    if reject::outside_support(tri, x, h) {
         return Ok(ValueGradient {
             value: 0.0,
             gradient: Vector::zeros(),
@@ -420,7 +420,7 @@ pub fn integrate_with<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
-    if fast::beyond_support_square(tri, x, h) {
+    if reject::outside_support(tri, x, h) {
         return Ok(TriangleIntegrals::zero());
     }
     integrate_with_full::<K>(tri, x, h, precision)

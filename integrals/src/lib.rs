@@ -33,6 +33,7 @@ mod many;
 pub mod math;
 pub mod mesh;
 pub mod quadrature;
+mod reject;
 pub mod report;
 pub mod scalar;
 mod sliver;

@@ -32,6 +32,7 @@ use crate::fast::pairs::{self, PairRef, Status};
 use crate::geometry::Triangle;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
+use crate::reject::{self, F4};
 use crate::{
     integrate_with, value_and_gradient_with, value_with, Precision, TriangleIntegrals,
     ValueGradient,
@@ -60,43 +61,94 @@ fn in_lanes<K: Kernel>(precision: Precision) -> bool {
     precision == Precision::Fast && fast::in_lanes::<K>()
 }
 
-/// Pushes one result per pair, in order: `four` pushes those of each group of four
-/// consecutive pairs —
-/// `zero` for a group beyond its particles' support squares, the per-pair entry points'
-/// first reject, as cheap here — and `one` on the remainder.
-/// Without `lanes`, `one` on every pair.
+/// Pushes one result per pair, in order: each group of four consecutive pairs is first
+/// tested in lanes for triangles outside their particles' supports
+/// ([`reject::outside_support4`], the per-pair entry points' first test, as cheap here): a
+/// group wholly outside pushes four `zero`s; otherwise `four` pushes the group's results
+/// (with `lanes`), or each pair gets `zero` if outside and `one` if not. The remainder gets
+/// `one`.
 #[inline(always)]
 fn each<T>(
     pairs: &[Pair],
     lanes: bool,
     out: &mut Vec<T>,
     zero: impl Fn() -> T,
-    mut four: impl FnMut(&[PairRef; 4], &mut Vec<T>),
+    mut four: impl FnMut(&[PairRef; 4], u32, &mut Vec<T>),
     one: impl Fn(&Pair) -> T,
 ) {
     out.clear();
-    if !lanes {
-        out.extend(pairs.iter().map(one));
-        return;
-    }
     out.reserve(pairs.len());
     let (groups, rest) = pairs.as_chunks::<4>();
     for g in groups {
-        if g.iter()
-            .all(|p| fast::beyond_support_square(&p.tri, p.x, p.h))
-        {
+        let outside = reject::outside_support4(&frames4(g));
+        if outside == 0b1111 {
             out.extend([zero(), zero(), zero(), zero()]);
             continue;
         }
-        let refs: [PairRef; 4] = [
-            (&g[0].tri, g[0].x, g[0].h),
-            (&g[1].tri, g[1].x, g[1].h),
-            (&g[2].tri, g[2].x, g[2].h),
-            (&g[3].tri, g[3].x, g[3].h),
-        ];
-        four(&refs, out);
+        if lanes {
+            four_of(&mut four, g, outside, out);
+        } else {
+            some_of(&one, &zero, g, outside, out);
+        }
     }
     out.extend(rest.iter().map(one));
+}
+
+/// `four` on a group not wholly outside, out of line: the reject loop of [`each`] stays small.
+#[inline(never)]
+fn four_of<T>(
+    four: &mut impl FnMut(&[PairRef; 4], u32, &mut Vec<T>),
+    g: &[Pair; 4],
+    outside: u32,
+    out: &mut Vec<T>,
+) {
+    let refs: [PairRef; 4] = [
+        (&g[0].tri, g[0].x, g[0].h),
+        (&g[1].tri, g[1].x, g[1].h),
+        (&g[2].tri, g[2].x, g[2].h),
+        (&g[3].tri, g[3].x, g[3].h),
+    ];
+    four(&refs, outside, out);
+}
+
+/// `zero` or `one` for each pair of a group not wholly outside, out of line (as [`four_of`]).
+#[inline(never)]
+fn some_of<T>(
+    one: &impl Fn(&Pair) -> T,
+    zero: &impl Fn() -> T,
+    g: &[Pair; 4],
+    outside: u32,
+    out: &mut Vec<T>,
+) {
+    for (l, p) in g.iter().enumerate() {
+        out.push(if outside & (1 << l) != 0 {
+            zero()
+        } else {
+            one(p)
+        });
+    }
+}
+
+/// The four pairs' vertices relative to their particles, in lanes.
+#[inline(always)]
+fn frames4(g: &[Pair; 4]) -> reject::Frames4 {
+    #[inline(always)]
+    fn lane(g: &[Pair; 4], f: impl Fn(&Pair) -> Real) -> F4 {
+        F4::new([f(&g[0]), f(&g[1]), f(&g[2]), f(&g[3])])
+    }
+    reject::Frames4 {
+        dx: [
+            lane(g, |p| p.tri.vertices[0].x - p.x.x),
+            lane(g, |p| p.tri.vertices[1].x - p.x.x),
+            lane(g, |p| p.tri.vertices[2].x - p.x.x),
+        ],
+        dy: [
+            lane(g, |p| p.tri.vertices[0].y - p.x.y),
+            lane(g, |p| p.tri.vertices[1].y - p.x.y),
+            lane(g, |p| p.tri.vertices[2].y - p.x.y),
+        ],
+        h: lane(g, |p| p.h),
+    }
 }
 
 /// [`value_with`] for every pair: `out` is cleared, then holds one result per pair, in order.
@@ -111,11 +163,12 @@ pub fn value_many<K: Kernel>(
         in_lanes::<K>(precision),
         out,
         || Ok(0.0),
-        |g, out| {
+        |g, outside, out| {
             let lanes = pairs::fast4::<K, { fast::VALUE }>(g);
             let (status, m0) = (lanes.status, lanes.m0());
             for l in 0..4 {
                 out.push(match status[l] {
+                    _ if outside & (1 << l) != 0 => Ok(0.0),
                     Status::Zero => Ok(0.0),
                     Status::Disc => Ok(1.0),
                     Status::Edges if m0[l].is_finite() => Ok(m0[l]),
@@ -146,7 +199,7 @@ pub fn value_and_gradient_many<K: Kernel>(
         in_lanes::<K>(precision),
         out,
         zero,
-        |g, out| {
+        |g, outside, out| {
             let lanes = pairs::fast4::<K, { fast::VALUE_GRADIENT }>(g);
             let (status, m0, [gx, gy]) = (lanes.status, lanes.m0(), lanes.gradient());
             let (g0x, g0y) = (lanes.g0[0].to_array(), lanes.g0[1].to_array());
@@ -154,6 +207,7 @@ pub fn value_and_gradient_many<K: Kernel>(
                 let fine =
                     (m0[l] + g0x[l] + g0y[l]).is_finite() && gx[l].is_finite() && gy[l].is_finite();
                 out.push(match status[l] {
+                    _ if outside & (1 << l) != 0 => zero(),
                     Status::Zero => zero(),
                     Status::Disc => Ok(ValueGradient {
                         value: 1.0,
@@ -184,11 +238,12 @@ pub fn integrate_many<K: Kernel>(
         in_lanes::<K>(precision),
         out,
         || Ok(TriangleIntegrals::zero()),
-        |g, out| {
+        |g, outside, out| {
             let lanes = pairs::fast4::<K, { fast::ALL }>(g);
             let (status, full) = (lanes.status, lanes.barycentric(K::G1_DISC));
             for l in 0..4 {
                 out.push(match status[l] {
+                    _ if outside & (1 << l) != 0 => Ok(TriangleIntegrals::zero()),
                     Status::Zero => Ok(TriangleIntegrals::zero()),
                     Status::Disc | Status::Edges if full[l].is_finite() => Ok(full[l]),
                     _ => integrate_with::<K>(g[l].0, g[l].1, g[l].2, precision),

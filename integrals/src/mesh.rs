@@ -27,11 +27,11 @@
 
 use crate::edge::{cross, V2};
 use crate::error::IntegralError;
-use crate::fast;
 use crate::geometry::Triangle;
 use crate::integrate::{value_and_gradient_with, Precision, ValueGradient, U_LIMIT};
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
+use crate::{fast, reject};
 use std::cell::RefCell;
 use std::collections::HashMap;
 use std::fmt;
@@ -300,7 +300,7 @@ fn region_in<K: Kernel>(
         // a nearer triangle do not reach the support either, and it cannot contain the
         // particle).
         let (ux, uy) = (u.map(|p| p[0]), u.map(|p| p[1]));
-        if fast::box_beyond(&ux, &uy, fast::REJECT_MARGIN) {
+        if reject::box_beyond(&ux, &uy, reject::REJECT_MARGIN) {
             continue;
         }
         let w = |i: usize| [u[(i + 1) % 3][0] - u[i][0], u[(i + 1) % 3][1] - u[i][1]];

@@ -43,6 +43,7 @@ use crate::edge::{cross, Primitives, Terms, V2};
 use crate::geometry::Triangle;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real};
+use crate::reject::{differences, hi, lo, REJECT_MARGIN};
 use crate::{sliver, small_element};
 
 mod one_zone;
@@ -1110,29 +1111,6 @@ pub(crate) enum Fast {
     Edges(Primitives<Real>, [V2<Real>; 3], [V2<Real>; 3]),
 }
 
-/// The margin of the support-square rejects, far above the rounding of `(v − x)/h`.
-pub(crate) const REJECT_MARGIN: Real = 1.0 + 1e-9;
-
-/// `min` and `max` as one comparison each (`f64::min` and `max` also handle NaN, which costs
-/// instructions; callers decide NaN input first).
-#[inline(always)]
-fn lo(a: Real, b: Real) -> Real {
-    if a < b {
-        a
-    } else {
-        b
-    }
-}
-
-#[inline(always)]
-fn hi(a: Real, b: Real) -> Real {
-    if a > b {
-        a
-    } else {
-        b
-    }
-}
-
 /// `p × w` as the exact difference of the two rounded products (their errors by `two_prod`
 /// included): far from the particle the cross product is a difference of large products,
 /// and rounding them would cost `ε |p| |w|` absolute.
@@ -1164,55 +1142,6 @@ fn needs_direct_forms_lanes(l2_max: F4, r2_min: F4, area2: F4) -> F4 {
         | (area2 * area2).simd_le(F4::splat(thin * thin) * l2_max * l2_max.fast_min(F4::splat(1.0)))
 }
 
-/// [`box_beyond`] lane by lane (the same comparisons).
-#[inline(always)]
-fn box_beyond_lanes(dx: &[F4; 3], dy: &[F4; 3], m: F4) -> F4 {
-    let (x0, x1) = (
-        dx[0].fast_min(dx[1]).fast_min(dx[2]),
-        dx[0].fast_max(dx[1]).fast_max(dx[2]),
-    );
-    let (y0, y1) = (
-        dy[0].fast_min(dy[1]).fast_min(dy[2]),
-        dy[0].fast_max(dy[1]).fast_max(dy[2]),
-    );
-    x0.simd_gt(m) | x1.simd_lt(-m) | y0.simd_gt(m) | y1.simd_lt(-m)
-}
-
-/// Whether the box of the points `(dx[i], dy[i])` lies beyond the square `[−m, m]²` (a side
-/// of it beyond one of the square's). Branch-free (which way a random triangle falls is not
-/// predictable), with `lo`/`hi` as plain comparisons: one instruction each, and they may drop
-/// a NaN, so callers decide NaN input first.
-#[inline(always)]
-pub(crate) fn box_beyond(dx: &[Real; 3], dy: &[Real; 3], m: Real) -> bool {
-    let (x0, x1) = (lo(lo(dx[0], dx[1]), dx[2]), hi(hi(dx[0], dx[1]), dx[2]));
-    let (y0, y1) = (lo(lo(dy[0], dy[1]), dy[2]), hi(hi(dy[0], dy[1]), dy[2]));
-    (x0 > m) | (x1 < -m) | (y0 > m) | (y1 < -m)
-}
-
-/// `v − x` for the three vertices, by coordinate.
-#[inline(always)]
-fn differences(tri: &Triangle, x: Point) -> ([Real; 3], [Real; 3]) {
-    let v = &tri.vertices;
-    (
-        [v[0].x - x.x, v[1].x - x.x, v[2].x - x.x],
-        [v[0].y - x.y, v[1].y - x.y, v[2].y - x.y],
-    )
-}
-
-/// Whether the triangle lies beyond the particle's support square (every integral exactly
-/// zero), for valid input: the quick reject of every entry point, small enough to inline.
-/// Invalid input (NaN, infinities, `h ≤ 0`) is never rejected here, so that the entry points
-/// report it.
-#[inline(always)]
-pub(crate) fn beyond_support_square(tri: &Triangle, x: Point, h: Real) -> bool {
-    let (dx, dy) = differences(tri, x);
-    // Valid input: every difference finite (a NaN or infinite vertex or particle, or an
-    // overflowing difference or sum, makes the sum non-finite and declines the shortcut).
-    let sum = (dx[0] + dx[1]) + (dx[2] + dy[0]) + (dy[1] + dy[2]);
-    let valid = sum.is_finite() & (h > 0.0) & (h < Real::INFINITY);
-    box_beyond(&dx, &dy, h * REJECT_MARGIN) & valid
-}
-
 /// `|p + t w|²` minimised over `t ∈ [0, 1]`: the squared distance from the particle (the
 /// origin) to the segment from `p` to `p + w`.
 #[inline(always)]
@@ -1240,7 +1169,7 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
     if !<K as FastPlan>::SUPPORTED {
         return None;
     }
-    // (The entry points have run `beyond_support_square` already.)
+    // (The entry points have run `reject::outside_support` already.)
     let v = &tri.vertices;
     let (dx, dy) = differences(tri, x);
     let inv = 1.0 / h;

@@ -22,10 +22,11 @@ use super::one_zone::{
     chord, edge_terms, recurrence_sums, vertex_f, EdgeTerms, Part, Piece, Whole,
 };
 use super::simd::atan2_4;
-use super::{box_beyond_lanes, needs_direct_forms_lanes, F4, REJECT_MARGIN};
+use super::{needs_direct_forms_lanes, F4};
 use crate::integrate::U_LIMIT;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
+use crate::reject::{box_beyond_lanes, REJECT_MARGIN};
 use crate::{Triangle, TriangleIntegrals};
 
 /// How the fast path settled one lane's pair.
@@ -75,7 +76,7 @@ fn sum3(v: [F4; 3]) -> F4 {
     (v[0] + v[1]) + v[2]
 }
 
-/// The four pairs in the particles' frames, with [`super::beyond_support_square`]'s and
+/// The four pairs in the particles' frames, with [`crate::reject::outside_support`]'s and
 /// [`super::fast_or_none`]'s checks and the edges at the support radius
 /// ([`super::one_zone`]'s `edge_lanes`), lane by lane.
 struct Setup {
@@ -117,7 +118,7 @@ fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
     );
     let dx = [vx[0] - x, vx[1] - x, vx[2] - x];
     let dy = [vy[0] - y, vy[1] - y, vy[2] - y];
-    // `beyond_support_square`.
+    // The support square (`crate::reject::box_beyond`).
     let sum = ((dx[0] + dx[1]) + (dx[2] + dy[0])) + (dy[1] + dy[2]);
     let valid = finite(sum) & h.simd_gt(zero) & h.simd_lt(F4::splat(Real::INFINITY));
     let beyond = box_beyond_lanes(&dx, &dy, h * REJECT_MARGIN) & valid;
