@@ -29,7 +29,7 @@
 
 use crate::kernels::{BuiltIn, Gaussian};
 use crate::math::Point;
-use crate::{with_builtin, Triangle};
+use crate::{with_builtin, Precision, Triangle};
 use serde::Serialize;
 use serde_json::{Map, Value};
 use std::io::{self, BufRead, Write};
@@ -102,15 +102,19 @@ impl EvalKernel {
         }
     }
 
-    /// [`crate::integrate`] (or [`Gaussian::integrate`]) with this kernel.
+    /// [`crate::integrate_with`] (or [`Gaussian::integrate`], which has one arithmetic) with
+    /// this kernel.
     pub fn integrate(
         &self,
         tri: &Triangle,
         x: Point,
         h: f64,
+        precision: Precision,
     ) -> Result<crate::TriangleIntegrals, crate::IntegralError> {
         match self {
-            EvalKernel::Compact(k) => with_builtin!(*k, K => crate::integrate::<K>(tri, x, h)),
+            EvalKernel::Compact(k) => {
+                with_builtin!(*k, K => crate::integrate_with::<K>(tri, x, h, precision))
+            }
             EvalKernel::Gaussian(g) => g.integrate(tri, x, h),
         }
     }
@@ -160,8 +164,9 @@ struct Failure<'a> {
     error: String,
 }
 
-/// Reads JSON lines from `input`, evaluates each with [`crate::integrate`] (kernel: the line's
-/// `"kernel"` field, else `kernel`), and writes one answer line per input line to `output`.
+/// Reads JSON lines from `input`, evaluates each with [`crate::integrate_with`] at `precision`
+/// (kernel: the line's `"kernel"` field, else `kernel`), and writes one answer line per input
+/// line to `output`.
 ///
 /// Returns an error only for I/O failures; bad lines become error lines (see the
 /// [module docs](self)).
@@ -169,6 +174,7 @@ pub fn run<R: BufRead, W: Write>(
     mut input: R,
     mut output: W,
     kernel: impl Into<EvalKernel>,
+    precision: Precision,
 ) -> io::Result<Summary> {
     let kernel = kernel.into();
     let mut summary = Summary::default();
@@ -192,7 +198,7 @@ pub fn run<R: BufRead, W: Write>(
                 bytes = b;
             }
         }
-        let answer = eval_line(bytes, summary.lines, kernel);
+        let answer = eval_line(bytes, summary.lines, kernel, precision);
         if answer.failed {
             summary.failures += 1;
         }
@@ -205,9 +211,14 @@ pub fn run<R: BufRead, W: Write>(
 
 /// Evaluates one input line (without its newline); `number` is its 1-based line number, used
 /// in error messages.
-pub fn eval_line(bytes: &[u8], number: usize, kernel: impl Into<EvalKernel>) -> Answer {
+pub fn eval_line(
+    bytes: &[u8],
+    number: usize,
+    kernel: impl Into<EvalKernel>,
+    precision: Precision,
+) -> Answer {
     let mut id = Value::Null;
-    match eval_inner(bytes, kernel.into(), &mut id) {
+    match eval_inner(bytes, kernel.into(), precision, &mut id) {
         Ok(line) => Answer {
             line,
             failed: false,
@@ -276,7 +287,12 @@ fn json_error(e: &serde_json::Error) -> String {
     }
 }
 
-fn eval_inner(bytes: &[u8], default: EvalKernel, id_out: &mut Value) -> Result<String, String> {
+fn eval_inner(
+    bytes: &[u8],
+    default: EvalKernel,
+    precision: Precision,
+    id_out: &mut Value,
+) -> Result<String, String> {
     let text = std::str::from_utf8(bytes).map_err(|e| format!("not valid UTF-8 ({e})"))?;
     if text.trim().is_empty() {
         return Err("empty line (expected a JSON object)".to_string());
@@ -334,7 +350,9 @@ fn eval_inner(bytes: &[u8], default: EvalKernel, id_out: &mut Value) -> Result<S
 
     let tri = Triangle::from(tri);
     let x = Point::new(x[0], x[1]);
-    let r = kernel.integrate(&tri, x, h).map_err(|e| e.to_string())?;
+    let r = kernel
+        .integrate(&tri, x, h, precision)
+        .map_err(|e| e.to_string())?;
     let (v, g, m0, g0) = (
         r.value_weights(),
         r.gradient_weights(),
@@ -367,7 +385,13 @@ mod tests {
 
     fn run_str(input: &str) -> (Vec<Value>, Summary) {
         let mut out = Vec::new();
-        let s = run(input.as_bytes(), &mut out, BuiltIn::Wendland4).unwrap();
+        let s = run(
+            input.as_bytes(),
+            &mut out,
+            BuiltIn::Wendland4,
+            Precision::Exact,
+        )
+        .unwrap();
         let text = String::from_utf8(out).unwrap();
         let lines = text
             .lines()
@@ -464,7 +488,7 @@ mod tests {
         // As the run's default kernel too.
         let mut buf = Vec::new();
         let plain = r#"{"id": "g", "x": [0.2, 0.3], "h": 0.5, "tri": [[0, 0], [1, 0], [0, 1]]}"#;
-        run(plain.as_bytes(), &mut buf, g).unwrap();
+        run(plain.as_bytes(), &mut buf, g, Precision::Exact).unwrap();
         let v: Value = serde_json::from_slice(&buf).unwrap();
         assert_eq!(v["M0"].as_f64().unwrap(), r.value());
         assert_eq!(

@@ -1,6 +1,6 @@
 //! `integrals eval` as a user runs it: the built binary on JSON lines (DESIGN.md §1).
 
-use integrals::kernels::{BuiltIn, Cubic, Wendland4};
+use integrals::kernels::{BuiltIn, Cubic, Wendland4, Wendland6};
 use integrals::{with_builtin, Triangle};
 use nalgebra::Point2;
 use serde_json::Value;
@@ -44,8 +44,21 @@ fn assert_matches<K: integrals::Kernel>(
     h: f64,
     tri: [[f64; 2]; 3],
 ) {
-    let r = integrals::integrate::<K>(&Triangle::from(tri), Point2::new(x[0], x[1]), h)
-        .expect("valid input");
+    assert_matches_with::<K>(line, id, x, h, tri, integrals::Precision::Exact);
+}
+
+/// [`assert_matches`] at a chosen precision.
+fn assert_matches_with<K: integrals::Kernel>(
+    line: &Value,
+    id: &str,
+    x: [f64; 2],
+    h: f64,
+    tri: [[f64; 2]; 3],
+    precision: integrals::Precision,
+) {
+    let r =
+        integrals::integrate_with::<K>(&Triangle::from(tri), Point2::new(x[0], x[1]), h, precision)
+            .expect("valid input");
     assert_eq!(line["id"], id);
     assert!(line.get("error").is_none(), "{line}");
     let (v, g) = (r.value_weights(), r.gradient_weights());
@@ -119,6 +132,43 @@ fn good_input_gives_exit_zero_and_exact_floats() {
             && pos("G") < pos("M0")
             && pos("M0") < pos("G0")
     );
+}
+
+/// `--precision fast` answers with `Precision::Fast`'s results bit for bit, `exact` (the
+/// default) with `Precision::Exact`'s; the two differ on some line (they are different
+/// arithmetics), and an unknown precision is a usage error.
+#[test]
+fn the_precision_can_be_chosen() {
+    let mut input = String::new();
+    let mut cases = Vec::new();
+    for i in 0..20 {
+        let t = i as f64;
+        let x = [0.05 * t, 0.3 - 0.01 * t];
+        let tri = [[0.0, 0.0], [1.0 / 7.0 + 0.01 * t, -0.3], [0.2, 5.0 / 11.0]];
+        input += &format!(
+            "{}\n",
+            serde_json::json!({"id": format!("p{i}"), "x": x, "h": 0.45, "tri": tri})
+        );
+        cases.push((x, tri));
+    }
+    let exact = run(&["eval", "--kernel", "wendland6"], &input);
+    let fast = run(
+        &["eval", "--kernel", "wendland6", "--precision", "fast"],
+        &input,
+    );
+    assert_eq!(fast.status.code(), Some(0));
+    let (le, lf) = (lines(&exact), lines(&fast));
+    let mut differ = 0;
+    for (i, (x, tri)) in cases.iter().enumerate() {
+        let id = format!("p{i}");
+        assert_matches_with::<Wendland6>(&lf[i], &id, *x, 0.45, *tri, integrals::Precision::Fast);
+        assert_matches::<Wendland6>(&le[i], &id, *x, 0.45, *tri);
+        differ += usize::from(le[i] != lf[i]);
+    }
+    assert!(differ > 0, "fast and exact agree on every line");
+    let out = run(&["eval", "--kernel", "cubic", "--precision", "quick"], "");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("exact or fast"));
 }
 
 #[test]

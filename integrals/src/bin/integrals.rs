@@ -43,6 +43,10 @@ enum Command {
         /// Write to this file instead of standard output ("-" is standard output).
         #[arg(long)]
         output: Option<PathBuf>,
+        /// Closed-form arithmetic of the compact kernels: exact (double-double, the library's
+        /// default) or fast (f64). The Gaussian has one arithmetic.
+        #[arg(long, default_value = "exact", value_parser = parse_precision)]
+        precision: integrals::Precision,
     },
     /// Time one entry point over a JSON-lines case file (the `eval` input format): parse
     /// everything first, then loop over all cases, repeat, and print one line
@@ -141,6 +145,7 @@ fn eval(
     kernel: EvalKernel,
     input: &Option<PathBuf>,
     output: &Option<PathBuf>,
+    precision: integrals::Precision,
 ) -> io::Result<integrals::jsonl::Summary> {
     let reader: Box<dyn io::BufRead> = if is_stdio(input) {
         Box::new(io::stdin().lock())
@@ -159,7 +164,7 @@ fn eval(
             .map_err(|e| io::Error::new(e.kind(), format!("{}: {e}", path.display())))?;
         Box::new(BufWriter::new(f))
     };
-    integrals::jsonl::run(reader, writer, kernel)
+    integrals::jsonl::run(reader, writer, kernel, precision)
 }
 
 fn main() -> ExitCode {
@@ -177,7 +182,8 @@ fn main() -> ExitCode {
             kernel,
             input,
             output,
-        } => match eval(kernel, &input, &output) {
+            precision,
+        } => match eval(kernel, &input, &output, precision) {
             Ok(summary) if summary.success() => ExitCode::SUCCESS,
             Ok(summary) => {
                 eprintln!(
