@@ -437,12 +437,12 @@ fn integrate_with_full<K: Kernel>(
             Some(Fast::Zero) => return Ok(TriangleIntegrals::zero()),
             Some(Fast::Disc(u, w)) => {
                 let p = Primitives::<f64>::full_support::<K>();
-                return Ok(barycentric_f64(&p, &u, &w, h));
+                return Ok(barycentric_f64(&p, &u, &w, (tri, x, h)));
             }
             Some(Fast::Edges(p, u, w)) => {
                 // (Never non-finite in the fast path's range; if it were, the general path
                 // decides.)
-                let r = barycentric_f64(&p, &u, &w, h);
+                let r = barycentric_f64(&p, &u, &w, (tri, x, h));
                 if r.is_finite() {
                     return Ok(r);
                 }
@@ -518,25 +518,34 @@ fn integrate_inner<K: Kernel>(
 }
 
 /// The barycentric set from `f64` primitives (the fast path): `Vᵢ = αᵢ M0 + βᵢ·M1`,
-/// `h Gᵢ = αᵢ G0 + G1 βᵢ` with `λᵢ(u) = αᵢ + βᵢ·u` (DESIGN.md §1).
+/// `h Gᵢ = αᵢ G0 + G1 βᵢ` with `λᵢ(u) = αᵢ + βᵢ·u` (DESIGN.md §1); for a huge triangle the
+/// `αᵢ` from the input coordinates ([`fast::vertex_crosses`] of `tri`, `x`).
 #[inline(always)]
 fn barycentric_f64(
     p: &Primitives<Real>,
     u: &[V2<Real>; 3],
     w: &[V2<Real>; 3],
-    h: Real,
+    (tri, x, h): (&Triangle, Point, Real),
 ) -> TriangleIntegrals {
     let cross = edge::cross::<Real>;
     // (A product, not a quotient: `1/h` is exact for the powers of two and within an ulp
     // otherwise, far inside the fast path's error.)
     let ih = 1.0 / h;
-    let inv_area2 = 1.0 / cross(w[0], [-w[2][0], -w[2][1]]);
+    let (cr, area2) = if fast::is_huge(u) {
+        fast::vertex_crosses(tri, x, h)
+    } else {
+        (
+            [0, 1, 2].map(|j| cross(u[j], w[j])),
+            cross(w[0], [-w[2][0], -w[2][1]]),
+        )
+    };
+    let inv_area2 = 1.0 / area2;
     let mut v = [0.0; 3];
     let mut g = [Vector::zeros(); 3];
     let [xx, xy, yy] = p.g1;
     for i in 0..3 {
         let j = (i + 1) % 3;
-        let alpha = cross(u[j], w[j]) * inv_area2;
+        let alpha = cr[j] * inv_area2;
         let beta = [-w[j][1] * inv_area2, w[j][0] * inv_area2];
         v[i] = alpha * p.m0 + beta[0] * p.m1[0] + beta[1] * p.m1[1];
         g[i] = Vector::new(

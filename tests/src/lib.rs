@@ -85,11 +85,21 @@ pub fn load_fixtures() -> Vec<Case> {
         .collect()
 }
 
-/// Evaluates a case with the closed forms.
+/// Evaluates a case with the closed forms (the default precision).
 pub fn evaluate(c: &Case) -> Result<TriangleIntegrals, integrals::IntegralError> {
     let tri = Triangle::from(c.tri);
     let x = Point2::new(c.x[0], c.x[1]);
     with_builtin!(c.kernel, K => integrals::integrate::<K>(&tri, x, c.h))
+}
+
+/// Evaluates a case with the closed forms at a chosen precision.
+pub fn evaluate_with(
+    c: &Case,
+    precision: integrals::Precision,
+) -> Result<TriangleIntegrals, integrals::IntegralError> {
+    let tri = Triangle::from(c.tri);
+    let x = Point2::new(c.x[0], c.x[1]);
+    with_builtin!(c.kernel, K => integrals::integrate_with::<K>(&tri, x, c.h, precision))
 }
 
 /// Errors of one case: absolute (`|ΔV|`, `h|ΔG|`) and scaled (DESIGN.md §3), maxima over components.

@@ -226,3 +226,52 @@ fn fast_reports_bad_input() {
     let far = Point2::new(f64::INFINITY, 0.0);
     assert!(integrals::value_and_gradient_with::<K>(&tri, far, 1.0, Precision::Fast).is_err());
 }
+
+/// The documented bound holds on every fixture category, `huge` included (issue 16), against
+/// the 25-digit references: `M0` and `h·G0` within `4 · fast_error_scale::<K>()`, the weights
+/// within that times `max(1, (1 + r)/η)` (as above); exact zeros stay exact zeros.
+#[test]
+fn fast_keeps_its_documented_bound_on_every_fixture_category() {
+    let mut worst: std::collections::BTreeMap<String, f64> = Default::default();
+    for c in tests::load_fixtures() {
+        let r = tests::evaluate_with(&c, Precision::Fast).expect("valid");
+        let scale = with_builtin!(c.kernel, K => 4.0 * integrals::fast_error_scale::<K>());
+        let p = c
+            .tri
+            .map(|v| Point2::new((v[0] - c.x[0]) / c.h, (v[1] - c.x[1]) / c.h));
+        let area2 = (p[1] - p[0]).perp(&(p[2] - p[0])).abs();
+        let l = (p[1] - p[0])
+            .norm()
+            .max((p[2] - p[1]).norm())
+            .max((p[0] - p[2]).norm());
+        let rmax = p.iter().map(|v| v.coords.norm()).fold(0.0, f64::max);
+        let amp = if area2 > 0.0 {
+            ((1.0 + rmax) / (area2 / l)).max(1.0)
+        } else {
+            1.0
+        };
+        let mut ratio: f64 = (r.value() - c.m0).abs() / scale;
+        for k in 0..2 {
+            ratio = ratio.max(c.h * (r.gradient()[k] - c.g0[k]).abs() / scale);
+        }
+        for i in 0..3 {
+            ratio = ratio.max((r.value_weights()[i] - c.v[i]).abs() / (scale * amp));
+            for k in 0..2 {
+                let dg = c.h * (r.gradient_weights()[i][k] - c.g[i][k]).abs();
+                ratio = ratio.max(dg / (scale * amp));
+            }
+        }
+        if c.category == "outside" {
+            assert_eq!(r.value_weights(), [0.0; 3], "{}", c.id);
+        }
+        let w = worst.entry(c.category.clone()).or_default();
+        *w = w.max(ratio);
+    }
+    assert_eq!(worst.len(), 16, "{worst:?}");
+    for (cat, ratio) in &worst {
+        assert!(
+            *ratio <= 1.0,
+            "{cat}: {ratio:.2} × the documented bound ({worst:?})"
+        );
+    }
+}

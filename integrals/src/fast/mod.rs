@@ -1121,6 +1121,36 @@ fn cross_exact(p: V2<Real>, w: V2<Real>) -> Real {
     (x - y) + (ex - ey)
 }
 
+/// Beyond this normalised coordinate the chords' cross products come from the input
+/// coordinates in double-double ([`vertex_crosses`]): `(v − x)/h` rounded to `f64` moves a
+/// vertex by `ε |u|`, and an edge's line, whose distance to the particle decides its chord,
+/// with it (a huge triangle's chord then carries an error of `ε |u|`, 1e-10 at `|u| = 10⁶`).
+pub(crate) const FAR_VERTEX: Real = 64.0;
+
+/// `uᵢ × uⱼ` for the edges `(0, 1)`, `(1, 2)`, `(2, 0)`, and their sum (the doubled signed
+/// area), with `u = (v − x)/h` in double-double (the shift exact, the division to about 106
+/// bits) and the cross products in double-double, each rounded once: the particle's distance
+/// to each edge's line, and its barycentric coordinates `λᵢ(x) = (uⱼ × uₖ)/(2A)`, as the
+/// input defines them, for huge triangles ([`FAR_VERTEX`]).
+#[inline(never)]
+pub(crate) fn vertex_crosses(tri: &Triangle, x: Point, h: Real) -> ([Real; 3], Real) {
+    use crate::dd::DD;
+    let u = tri
+        .vertices
+        .map(|v| [DD::diff(v.x, x.x).div_f64(h), DD::diff(v.y, x.y).div_f64(h)]);
+    let cross = |a: [DD; 2], b: [DD; 2]| a[0] * b[1] - a[1] * b[0];
+    let c = [cross(u[0], u[1]), cross(u[1], u[2]), cross(u[2], u[0])];
+    (c.map(DD::to_f64), (c[0] + c[1] + c[2]).to_f64())
+}
+
+/// Whether a normalised coordinate exceeds [`FAR_VERTEX`].
+#[inline(always)]
+pub(crate) fn is_huge(u: &[V2<Real>; 3]) -> bool {
+    u.iter()
+        .flatten()
+        .fold(false, |f, c| f | (c.abs() > FAR_VERTEX))
+}
+
 /// Small elements and slivers: answers far below the absolute accuracy of the closed forms in
 /// `f64`; the general path has locally accurate direct forms for them (the tests are those of
 /// `small_element` and `sliver`, squared, with a margin). `l2_max` is the largest squared edge
@@ -1203,11 +1233,13 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
             None
         };
     }
-    if <K as FastPlan>::ONE_ZONE {
-        return one_zone::fast::<one_zone::Whole<K>, TM>(&u, &w, area2);
-    }
-    if <K as FastPlan>::IN_PARTS {
-        return one_zone::fast_in_parts::<K, TM>(&u, &w, area2);
+    if <K as FastPlan>::ONE_ZONE || <K as FastPlan>::IN_PARTS {
+        let huge = is_huge(&u).then(|| vertex_crosses(tri, x, h).0);
+        return if <K as FastPlan>::ONE_ZONE {
+            one_zone::fast::<one_zone::Whole<K>, TM>(&u, &w, area2, huge.as_ref())
+        } else {
+            one_zone::fast_in_parts::<K, TM>(&u, &w, area2, huge.as_ref())
+        };
     }
     // Cheap reject: the particle beyond one edge's line by more than the support radius
     // (`σ (u × w) < −|w|`, squared, with the same margin).

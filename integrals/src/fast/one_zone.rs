@@ -357,8 +357,9 @@ pub(super) fn fast<P: Piece, const TM: u8>(
     u: &[V2<Real>; 3],
     w: &[V2<Real>; 3],
     area2: Real,
+    huge: Option<&[Real; 3]>,
 ) -> Option<Fast> {
-    let g = edge_lanes(u, w, area2, 2.0)?;
+    let g = edge_lanes(u, w, area2, 2.0, huge)?;
     chords::<P, TM>(&g, u, w, area2, 1.0)
 }
 
@@ -387,7 +388,13 @@ struct EdgeLanes {
 /// exact where a coordinate exceeds `far` (`None` for an edge whose squared length
 /// underflows).
 #[inline(always)]
-fn edge_lanes(u: &[V2<Real>; 3], w: &[V2<Real>; 3], area2: Real, far: Real) -> Option<EdgeLanes> {
+fn edge_lanes(
+    u: &[V2<Real>; 3],
+    w: &[V2<Real>; 3],
+    area2: Real,
+    far: Real,
+    huge: Option<&[Real; 3]>,
+) -> Option<EdgeLanes> {
     let sigma = area2.signum();
     // Lane 3: the edge from (0, 2) to (1, 2), beyond the support.
     let px = F4::new([u[0][0], u[1][0], u[2][0], 0.0]);
@@ -410,6 +417,10 @@ fn edge_lanes(u: &[V2<Real>; 3], w: &[V2<Real>; 3], area2: Real, far: Real) -> O
             0b1111
         } else {
             0
+        },
+        match huge {
+            Some(c) => (0b111, F4::new([c[0], c[1], c[2], 0.0])),
+            None => (0, F4::splat(0.0)),
         },
     );
     if e.l2.simd_gt(F4::splat(0.0)).to_bitmask() != 15 {
@@ -451,14 +462,16 @@ pub(super) struct EdgeTerms {
 
 /// [`EdgeTerms`] of the edges from `p = (px, py)` along `v = (vx, vy)` to `q = (qx, qy)`
 /// (`|p|²`, `|q|²` given), lane by lane; the cross products exact in the lanes of the
-/// bitmask `far`. (Callers decide the edges whose squared length underflows: their lanes
-/// are not finite.)
+/// bitmask `far`, and those of `exact` (`p × q` from the input coordinates,
+/// [`super::vertex_crosses`]) in the lanes of the bitmask `huge`. (Callers decide the edges
+/// whose squared length underflows: their lanes are not finite.)
 #[inline(always)]
 pub(super) fn edge_terms(
     [px, py, vx, vy, qx, qy]: [F4; 6],
     ra2: F4,
     rb2: F4,
     far: u32,
+    (huge, exact): (u32, F4),
 ) -> EdgeTerms {
     let l2 = vx * vx + vy * vy;
     let len = l2.sqrt();
@@ -483,6 +496,18 @@ pub(super) fn edge_terms(
         }))
     } else {
         plain
+    };
+    let cr = if huge != 0 {
+        let (ca, ea) = (cr.to_array(), exact.to_array());
+        F4::new(std::array::from_fn(|l| {
+            if huge >> l & 1 != 0 {
+                ea[l]
+            } else {
+                ca[l]
+            }
+        }))
+    } else {
+        cr
     };
     EdgeTerms {
         l2,
@@ -603,12 +628,13 @@ pub(super) fn fast_in_parts<K: Kernel, const TM: u8>(
     u: &[V2<Real>; 3],
     w: &[V2<Real>; 3],
     area2: Real,
+    huge: Option<&[Real; 3]>,
 ) -> Option<Fast> {
     let n = K::BREAKPOINTS.len();
     let mut sum = Primitives::zero();
     // The edges once (the cross products exact from the inner radius's `2b`); the outer part
     // first (j = n − 1, b = 1: no scaling).
-    let g = edge_lanes(u, w, area2, 2.0 * K::BREAKPOINTS[0])?;
+    let g = edge_lanes(u, w, area2, 2.0 * K::BREAKPOINTS[0], huge)?;
     let outer = if n == 3 {
         part::<Part<K, 2>, TM>(&g, u, w, area2, 1.0, &mut sum)?
     } else {

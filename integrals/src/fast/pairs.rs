@@ -160,24 +160,46 @@ fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
         far |= c.abs().simd_gt(far_at);
     }
     let far = far.to_bitmask();
+    // Huge triangles: the cross products from the input coordinates (as the per-pair path).
+    let huge_at = F4::splat(super::FAR_VERTEX);
+    let mut huge = zero.simd_ne(zero);
+    for c in ux.iter().chain(&uy) {
+        huge |= c.abs().simd_gt(huge_at);
+    }
+    let huge = huge.to_bitmask();
+    let exact = if huge != 0 {
+        let c: [[Real; 3]; 4] = std::array::from_fn(|l| {
+            if huge >> l & 1 != 0 {
+                super::vertex_crosses(pairs[l].0, pairs[l].1, pairs[l].2).0
+            } else {
+                [0.0; 3]
+            }
+        });
+        [0, 1, 2].map(|k| F4::new([c[0][k], c[1][k], c[2][k], c[3][k]]))
+    } else {
+        [zero; 3]
+    };
     let e = [
         edge_terms(
             [ux[0], uy[0], wx[0], wy[0], ux[1], uy[1]],
             ra2[0],
             ra2[1],
             far,
+            (huge, exact[0]),
         ),
         edge_terms(
             [ux[1], uy[1], wx[1], wy[1], ux[2], uy[2]],
             ra2[1],
             ra2[2],
             far,
+            (huge, exact[1]),
         ),
         edge_terms(
             [ux[2], uy[2], wx[2], wy[2], ux[0], uy[0]],
             ra2[2],
             ra2[0],
             far,
+            (huge, exact[2]),
         ),
     ];
     let mut cross_in = zero.simd_eq(zero);
@@ -496,7 +518,13 @@ impl Lanes {
     /// with the whole disc's primitives (`M0 = 1`, `G1 = G1_DISC I`) in the lanes of
     /// [`Status::Disc`].
     #[inline(always)]
-    pub(crate) fn barycentric(&self, g1_disc: Real) -> [TriangleIntegrals; 4] {
+    /// The barycentric set of each lane's pair (`pairs`, for the huge triangles'
+    /// coordinates, [`super::vertex_crosses`]).
+    pub(crate) fn barycentric(
+        &self,
+        g1_disc: Real,
+        pairs: &[PairRef; 4],
+    ) -> [TriangleIntegrals; 4] {
         let zero = F4::splat(0.0);
         let disc = F4::new(
             self.status
@@ -514,12 +542,33 @@ impl Lanes {
         ];
         let (u, w) = (&self.u, &self.w);
         let ih = F4::splat(1.0) / self.h;
-        let inv_area2 = F4::splat(1.0) / (w[0][0] * -w[2][1] - w[0][1] * -w[2][0]);
+        let area2 = w[0][0] * -w[2][1] - w[0][1] * -w[2][0];
+        let mut cr = [0, 1, 2].map(|j| u[j][0] * w[j][1] - u[j][1] * w[j][0]);
+        let huge_at = F4::splat(super::FAR_VERTEX);
+        let mut huge = zero.simd_ne(zero);
+        for c in u.iter().flatten() {
+            huge |= c.abs().simd_gt(huge_at);
+        }
+        let huge = huge.to_bitmask();
+        let area2 = if huge != 0 {
+            let (mut a, mut c) = (area2.to_array(), cr.map(F4::to_array));
+            for l in 0..4 {
+                if huge >> l & 1 != 0 {
+                    let (cl, al) = super::vertex_crosses(pairs[l].0, pairs[l].1, pairs[l].2);
+                    (c[0][l], c[1][l], c[2][l], a[l]) = (cl[0], cl[1], cl[2], al);
+                }
+            }
+            cr = c.map(F4::new);
+            F4::new(a)
+        } else {
+            area2
+        };
+        let inv_area2 = F4::splat(1.0) / area2;
         let mut v = [zero; 3];
         let mut g = [[zero; 2]; 3];
         for i in 0..3 {
             let j = (i + 1) % 3;
-            let alpha = (u[j][0] * w[j][1] - u[j][1] * w[j][0]) * inv_area2;
+            let alpha = cr[j] * inv_area2;
             let beta = [-w[j][1] * inv_area2, w[j][0] * inv_area2];
             v[i] = alpha * m0 + beta[0] * m1[0] + beta[1] * m1[1];
             g[i] = [
