@@ -66,7 +66,7 @@ fn in_lanes<K: Kernel>(precision: Precision) -> bool {
 /// ([`reject::outside_support4`], the per-pair entry points' first test, as cheap here): a
 /// group wholly outside pushes four `zero`s; otherwise `four` pushes the group's results
 /// (with `lanes`), or each pair gets `zero` if outside and `one` if not. The remainder gets
-/// `one`.
+/// `one` unless outside.
 #[inline(always)]
 fn each<T>(
     pairs: &[Pair],
@@ -91,7 +91,13 @@ fn each<T>(
             some_of(&one, &zero, g, outside, out);
         }
     }
-    out.extend(rest.iter().map(one));
+    if let Some(first) = rest.first() {
+        // The last one to three pairs: rejected in lanes too (padded with the first of
+        // them), the others pair by pair.
+        let g: [Pair; 4] = std::array::from_fn(|l| *rest.get(l).unwrap_or(first));
+        let outside = reject::outside_support4(&frames4(&g));
+        some_of(&one, &zero, &g[..rest.len()], outside, out);
+    }
 }
 
 /// `four` on a group not wholly outside, out of line: the reject loop of [`each`] stays small.
@@ -111,12 +117,13 @@ fn four_of<T>(
     four(&refs, outside, out);
 }
 
-/// `zero` or `one` for each pair of a group not wholly outside, out of line (as [`four_of`]).
+/// `zero` or `one` for each pair of a group not wholly outside (bit `l` of `outside` for
+/// pair `l`), out of line (as [`four_of`]).
 #[inline(never)]
 fn some_of<T>(
     one: &impl Fn(&Pair) -> T,
     zero: &impl Fn() -> T,
-    g: &[Pair; 4],
+    g: &[Pair],
     outside: u32,
     out: &mut Vec<T>,
 ) {

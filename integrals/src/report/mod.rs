@@ -129,9 +129,9 @@ impl Full {
 pub enum Method {
     /// The closed forms through one entry point.
     Analytic(Entry, Precision),
-    /// The closed forms, `Precision::Fast`, through one batch entry point
-    /// ([`crate::value_many`] and friends: four pairs in the SIMD lanes) over all the cases.
-    Batch(Entry),
+    /// The closed forms through one batch entry point ([`crate::value_many`] and friends;
+    /// with `Precision::Fast`, four pairs in the SIMD lanes) over all the cases.
+    Batch(Entry, Precision),
     /// A rule over the whole triangle.
     Rule(TriangleRule),
     /// [`crate::quadrature::polar_gauss`] of this angular order.
@@ -148,7 +148,8 @@ impl Method {
         match self {
             Method::Analytic(_, Precision::Exact) => "closed form, Exact".into(),
             Method::Analytic(_, Precision::Fast) => "closed form, Fast".into(),
-            Method::Batch(_) => "closed form, Fast, batch".into(),
+            Method::Batch(_, Precision::Exact) => "closed form, Exact, batch".into(),
+            Method::Batch(_, Precision::Fast) => "closed form, Fast, batch".into(),
             Method::Rule(r) if r.name.starts_with("Duffy") => "collapsed Gauss n×n".into(),
             Method::Rule(_) => "symmetric triangle rules".into(),
             Method::PolarGauss(_) => "polar Gauss, exact clipping".into(),
@@ -161,7 +162,7 @@ impl Method {
     pub fn params(&self) -> String {
         match self {
             Method::Analytic(e, p) => format!("{} ({p:?})", e.name()),
-            Method::Batch(e) => format!("{} (Fast, batch)", e.name()),
+            Method::Batch(e, p) => format!("{} ({p:?}, batch)", e.name()),
             Method::Rule(r) => r.name.clone(),
             Method::PolarGauss(n) => format!("order {n}"),
             Method::Adaptive(t) => format!("tol {t:.0e}"),
@@ -172,7 +173,7 @@ impl Method {
     /// Which components its error is measured on.
     pub fn entry(&self) -> Entry {
         match self {
-            Method::Analytic(e, _) | Method::Batch(e) => *e,
+            Method::Analytic(e, _) | Method::Batch(e, _) => *e,
             _ => Entry::Full,
         }
     }
@@ -185,8 +186,10 @@ impl Method {
                 m.push(Method::Analytic(e, p));
             }
         }
-        for e in Entry::ALL {
-            m.push(Method::Batch(e));
+        for p in [Precision::Exact, Precision::Fast] {
+            for e in Entry::ALL {
+                m.push(Method::Batch(e, p));
+            }
         }
         m.extend(Method::numerical());
         m
@@ -301,6 +304,11 @@ trait Subject: PointKernel + ClosedForms {
     fn adaptive(&self, tri: &Triangle, x: Point, h: Real, tol: Real) -> Quadrature;
     /// The `random` group (empty without the fixtures).
     fn random(&self) -> Result<Vec<Case>, String>;
+    /// The `outside` fixtures (triangles outside the support, many within its bounding
+    /// square and some within 1e-11 h of its circle): empty for a kernel without support.
+    fn outside(&self) -> Result<Vec<Case>, String> {
+        Ok(Vec::new())
+    }
 }
 
 impl<K: Kernel> Subject for Compact<K> {
@@ -324,6 +332,10 @@ impl<K: Kernel> Subject for Compact<K> {
     fn random(&self) -> Result<Vec<Case>, String> {
         let kernel = BuiltIn::from_name(K::INFO.name).expect("built-in");
         suite::fixtures(&suite::fixture_dir(), "random", kernel)
+    }
+    fn outside(&self) -> Result<Vec<Case>, String> {
+        let kernel = BuiltIn::from_name(K::INFO.name).expect("built-in");
+        suite::fixtures(&suite::fixture_dir(), "outside", kernel)
     }
 }
 
@@ -386,11 +398,11 @@ fn closed(s: &impl Subject, e: Entry, p: Precision, tri: &Triangle, x: Point, h:
 }
 
 /// [`closed`] for every case at once, through the batch entry points (`Precision::Fast`).
-fn closed_many(s: &impl Subject, e: Entry, cases: &[Case]) -> Vec<Full> {
+fn closed_many(s: &impl Subject, e: Entry, p: Precision, cases: &[Case]) -> Vec<Full> {
     let ok = "suite input is valid";
     let pairs: Vec<Pair> = cases.iter().map(|c| Pair::new(c.tri, c.x, c.h)).collect();
     let mut out = bench::ManyOut::default();
-    s.many(&pairs, e, Precision::Fast, &mut out);
+    s.many(&pairs, e, p, &mut out);
     let n = pairs.len();
     (0..n)
         .map(|i| {
@@ -429,7 +441,7 @@ fn eval<S: Subject>(s: &S, m: &Method, c: &Case, particles: Option<&Particles>) 
         Method::Analytic(e, p) => closed(s, *e, *p, tri, x, h),
         // (`measure` evaluates the batch rows through the batch entry points, all cases at
         // once; their results equal these, the per-pair ones.)
-        Method::Batch(e) => closed(s, *e, Precision::Fast, tri, x, h),
+        Method::Batch(e, p) => closed(s, *e, *p, tri, x, h),
         Method::Rule(r) => r.apply_with(s, tri, x, h),
         Method::PolarGauss(n) => Full::from_reference(&s.polar(tri, x, h, *n).expect(ok), h),
         Method::Adaptive(t) => Full::from_reference(&s.adaptive(tri, x, h, *t).expect(ok), h),
@@ -464,11 +476,11 @@ fn time_method<S: Subject>(
                 .collect();
             time_passes(n, reps, min, || bench::pass(s, &bc, *e, *p))
         }
-        Method::Batch(e) => {
+        Method::Batch(e, p) => {
             let pairs: Vec<Pair> = cases.iter().map(|c| Pair::new(c.tri, c.x, c.h)).collect();
             let mut out = bench::ManyOut::default();
             time_passes(n, reps, min, || {
-                bench::pass_many(s, &pairs, *e, Precision::Fast, &mut out)
+                bench::pass_many(s, &pairs, *e, *p, &mut out)
             })
         }
         Method::Rule(r) => time_passes(n, reps, min, || {
@@ -504,7 +516,7 @@ fn measure<S: Subject>(s: &S, group: &str, m: &Method, cases: &[Case], b: &Budge
         _ => Vec::new(),
     };
     let mut errors: Vec<Real> = match m {
-        Method::Batch(e) => closed_many(s, *e, cases)
+        Method::Batch(e, p) => closed_many(s, *e, *p, cases)
             .iter()
             .zip(cases)
             .map(|(r, c)| r.error(&c.reference, *e))
@@ -530,6 +542,9 @@ fn measure<S: Subject>(s: &S, group: &str, m: &Method, cases: &[Case], b: &Budge
     }
 }
 
+/// The group of the `outside` fixtures.
+const OUTSIDE_FIXTURES: &str = "outside fixtures";
+
 /// The measurements for one kernel: all methods on the `random` group and on the generated
 /// suite; the closed forms per situation.
 fn kernel_rows<S: Subject>(s: &S, b: &Budget, pb: &ProgressBar) -> Result<Vec<Row>, String> {
@@ -543,6 +558,10 @@ fn kernel_rows<S: Subject>(s: &S, b: &Budget, pb: &ProgressBar) -> Result<Vec<Ro
     if !random.is_empty() {
         groups.push(("random".into(), random, true));
     }
+    let outside = s.outside()?;
+    if !outside.is_empty() {
+        groups.push((OUTSIDE_FIXTURES.into(), outside, false));
+    }
     groups.push(("situations".into(), generated.clone(), true));
     for sit in suite::SITUATIONS {
         let cases = generated
@@ -554,7 +573,7 @@ fn kernel_rows<S: Subject>(s: &S, b: &Budget, pb: &ProgressBar) -> Result<Vec<Ro
     }
     let methods = s.methods();
     let selected = |all_methods: bool, m: &Method| {
-        all_methods || matches!(m, Method::Analytic(..) | Method::Batch(_))
+        all_methods || matches!(m, Method::Analytic(..) | Method::Batch(..))
     };
     let steps: usize = groups
         .iter()
@@ -678,53 +697,60 @@ pub fn markdown(rows: &[Row], kernels: &[String], quick: bool) -> String {
     let by = |entry: &str, group: &str| {
         [
             find(rows, w4, group, &format!("{entry} (Exact)")),
+            find(rows, w4, group, &format!("{entry} (Exact, batch)")),
             find(rows, w4, group, &format!("{entry} (Fast)")),
             find(rows, w4, group, &format!("{entry} (Fast, batch)")),
         ]
     };
-    let (full, value, outside) = (
+    let (full, value, outside, outside_fixtures) = (
         by("full", "random"),
         by("value", "random"),
         by("full", "outside"),
+        by("full", OUTSIDE_FIXTURES),
     );
     if let (Some(r7), Some(p16)) = (
         find(rows, w4, "random", "symmetric degree 5 (7 pt)"),
         find(rows, w4, "random", "order 16"),
     ) {
-        let _ = writeln!(s, "## Targets (issue 5): `wendland4`, `random` fixtures\n");
+        let _ = writeln!(
+            s,
+            "## Targets (issues 5 and 16): `wendland4`, `random` fixtures\n"
+        );
         let _ = writeln!(
             s,
             "Each cell: median ns per pair (median / worst error of that row). `met` names the \
-             arithmetic that meets the target, if any. \"Fast, batch\": the same `Precision::Fast` \
-             closed forms through the batch entry points (`value_many`, \
-             `value_and_gradient_many`, `integrate_many`: four pairs in the SIMD lanes, one call \
-             over all the cases), whose results equal the per-pair entry points' (test \
-             `many_pairs`).\n"
+             first arithmetic that meets the target, if any. \"batch\": the same closed forms \
+             through the batch entry points (`value_many`, `value_and_gradient_many`, \
+             `integrate_many`, one call over all the cases: triangles outside the support \
+             rejected four at a time in lanes; with `Precision::Fast`, four pairs in the SIMD \
+             lanes), whose results equal the per-pair entry points' (test `many_pairs`).\n"
         );
         let _ = writeln!(
             s,
-            "| target | closed form, Exact | closed form, Fast | closed form, Fast, batch | met |\n\
-             | --- | --- | --- | --- | --- |"
+            "| target | closed form, Exact | closed form, Exact, batch | closed form, Fast | closed form, Fast, batch | met |\n\
+             | --- | --- | --- | --- | --- | --- |"
         );
         let cell = |r: Option<&Row>, f: &dyn Fn(&Row) -> String| r.map_or("–".to_string(), f);
         let errs = |r: &Row| format!("{} / {}", fmt_err(r.median), fmt_err(r.worst));
-        let met = |ok: [bool; 3]| match ok {
-            [true, _, _] => "yes (Exact)",
-            [false, true, _] => "yes (Fast)",
-            [false, false, true] => "yes (Fast, batch)",
+        let met = |ok: [bool; 4]| match ok {
+            [true, ..] => "yes (Exact)",
+            [false, true, ..] => "yes (Exact, batch)",
+            [false, false, true, _] => "yes (Fast)",
+            [false, false, false, true] => "yes (Fast, batch)",
             _ => "no",
         };
         let mut line = |t: &str,
-                        rs: [Option<&Row>; 3],
+                        rs: [Option<&Row>; 4],
                         show: &dyn Fn(&Row) -> String,
                         ok: &dyn Fn(&Row) -> bool| {
             let oks = rs.map(|r| r.is_some_and(ok));
             let _ = writeln!(
                 s,
-                "| {t} | {} | {} | {} | {} |",
+                "| {t} | {} | {} | {} | {} | {} |",
                 cell(rs[0], show),
                 cell(rs[1], show),
                 cell(rs[2], show),
+                cell(rs[3], show),
                 met(oks)
             );
         };
@@ -738,6 +764,12 @@ pub fn markdown(rows: &[Row], kernels: &[String], quick: bool) -> String {
         line(
             "outside the support ≤ 5 ns (generated `outside` cases, full set)",
             outside,
+            &plain,
+            &|r| r.timing.median <= 5.0,
+        );
+        line(
+            "outside the support ≤ 5 ns (the `outside` fixtures, full set)",
+            outside_fixtures,
             &plain,
             &|r| r.timing.median <= 5.0,
         );
