@@ -23,7 +23,7 @@ use num_traits::{One, Signed, Zero};
 /// Largest number of pieces the runtime's fixed-size buffers take.
 pub const MAX_PIECES: usize = 16;
 
-/// The four primitives of DESIGN.md §1, in this order everywhere.
+/// The four primitives of docs/design.md §1, in this order everywhere.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Primitive {
     /// `M0 = ∫ w`.

@@ -1,7 +1,7 @@
 //! The sub-integral catalog of the edge reduction: closed-form antiderivatives along an edge.
 //!
 //! In an edge's own frame (signed distance `d` of its line from the particle, coordinate `s`
-//! along it, `ρ = √(d² + s²)`), every edge integrand of DESIGN.md §2 is a sum of monomials
+//! along it, `ρ = √(d² + s²)`), every edge integrand of docs/design.md §2 is a sum of monomials
 //! `dᵃ sᵇ ρᵐ` with exact rational coefficients. This module represents such sums exactly, in a
 //! canonical form, integrates them in `s` in closed form and differentiates them back.
 //!

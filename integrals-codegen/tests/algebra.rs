@@ -1,16 +1,19 @@
-//! Exact identities of the derived plans (STYLE.md rule 8a), all in rational arithmetic.
+//! Exact identities of the derived plans, all in rational arithmetic: the first of the
+//! engine's three test layers (exact `assert_eq!` on rationals here; snapshots of the rendered
+//! code in `snapshots.rs`; behaviour against the reference quadrature in the workspace `tests`
+//! crate).
 //!
 //! For every zone of every built-in kernel, and for randomly generated polynomial kernels:
 //! * every edge antiderivative, differentiated back by the engine, is its integrand, exactly;
-//! * every integrand is the definition of DESIGN.md §2, `dᵃ sᵇ ρᵐ · Φ(ρ)` with the prefactors
-//!   written out here from `û = (d, s)/ρ`, rebuilt from `Φ`;
-//! * `Φ' ` is the radial integrand of DESIGN.md §1 (computed here from `k` without the engine's
-//!   calculus), `Φ(0) = 0`, `Φ` is continuous across breakpoints and constant outside;
+//! * every integrand is the definition of docs/design.md §2, `dᵃ sᵇ ρᵐ · Φ(ρ)` with the
+//!   prefactors written out here from `û = (d, s)/ρ`, rebuilt from `Φ`;
+//! * `Φ' ` is the radial integrand of docs/design.md §1 (computed here from `k` without the
+//!   engine's calculus), `Φ(0) = 0`, `Φ` is continuous across breakpoints and constant outside;
 //! * `Φ_M0(1) = 1/(2π)`, `Φ_G0(1) = C ∫₀¹ k dq`, `Φ_G1(1) = 1/π` (so the whole disc has
 //!   `G1 = I`).
 //!
-//! Then the constants against DESIGN.md's table, the one-time rounding of every emitted
-//! literal, determinism, and the location and wording of every validation error.
+//! Then the constants against the table of docs/design.md §1, the one-time rounding of every
+//! emitted literal, determinism, and the location and wording of every validation error.
 
 use integrals_codegen::derive::KernelPlan;
 use integrals_codegen::edge_fan::Alg;
@@ -77,7 +80,7 @@ fn moment(p: &UPoly, k: usize, a: &Q, b: &Q) -> Q {
         })
 }
 
-/// The radial integrand `f_P(r)·r` of DESIGN.md §1–2 (times `π`), from the shape `k`:
+/// The radial integrand `f_P(r)·r` of docs/design.md §1–2 (times `π`), from the shape `k`:
 /// `M0: w r`, `M1: w r²`, `G0: −w' r`, `G1: −w' r²` with `w = c k`.
 fn radial(prim: usize, c: &Q, k: &UPoly) -> UPoly {
     let r = UPoly::x();
@@ -125,7 +128,8 @@ fn spec(type_name: &str, pieces: &[(Q, Q, &str)]) -> KernelSpec {
 }
 
 /// One built-in kernel: its spec, the expected pieces `k` (built here by polynomial arithmetic
-/// from DESIGN.md's table, not parsed), and the expected `c` of `C = c/π` with its text.
+/// from the table of docs/design.md §1, not parsed), and the expected `c` of `C = c/π` with its
+/// text.
 struct BuiltIn {
     spec: KernelSpec,
     ks: Vec<UPoly>,
@@ -551,7 +555,7 @@ proptest! {
 }
 
 // ---------------------------------------------------------------------------------------------
-// (b) The constants of DESIGN.md's table
+// (b) The constants of the table of docs/design.md §1
 // ---------------------------------------------------------------------------------------------
 
 #[test]

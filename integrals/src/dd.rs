@@ -1,7 +1,7 @@
 //! Double-double arithmetic: an unevaluated sum `hi + lo` of two `f64`s, about 106 bits.
 //!
 //! The closed forms of an edge are sums of terms much larger than their result (kernels in the
-//! monomial basis have large alternating coefficients, DESIGN.md §3), so the runtime evaluates
+//! monomial basis have large alternating coefficients, docs/design.md §3), so the runtime evaluates
 //! them in double-double and rounds once at the end. The algorithms are the classical ones of
 //! Dekker (1971) and Knuth, as collected by Hida, Li & Bailey, "Library for double-double and
 //! quad-double arithmetic" (2001); the transcendental functions refine an `f64` first guess by

@@ -1,4 +1,4 @@
-//! The edge reduction (DESIGN.md §2): a triangle integral as a sum of three edge integrals.
+//! The edge reduction (docs/design.md §2): a triangle integral as a sum of three edge integrals.
 //!
 //! # Formula
 //! For a counter-clockwise triangle with the particle at the origin and unit support, and an
@@ -66,7 +66,8 @@ impl Terms {
 /// A 2-vector of scalars.
 pub type V2<T> = [T; 2];
 
-/// The four primitives of a region in normalised coordinates (DESIGN.md §1), in scalar type `T`.
+/// The four primitives of a region in normalised coordinates (docs/design.md §1), in scalar
+/// type `T`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Primitives<T> {
     /// `M0 = ∫ w`.
@@ -218,7 +219,7 @@ const GAUSS_POINTS: usize = 12;
 /// even in double-double. On such a piece the integrand is analytic with its nearest
 /// singularities (`s = ±i d`) at least `ρ_min` away, so 12 points converge like
 /// `(4 ρ_min/length)^(−24) < 1e-45`: relatively accurate edge terms, and a triangle result
-/// right to its own size (DESIGN.md §3, tiny triangles and grazing caps).
+/// right to its own size (docs/design.md §3, tiny triangles and grazing caps).
 const SHORT_PIECE: f64 = 0.05;
 
 /// Gauss–Legendre nodes and weights on [−1, 1] in double-double (Newton on Legendre's
@@ -526,7 +527,7 @@ pub fn triangle<K: Kernel, T: Scalar>(
         let k = T::from_f64(crate::math::scale_for(size));
         cross([w[0][0] * k, w[0][1] * k], [-w[2][0] * k, -w[2][1] * k])
     };
-    // The constant part Φ(1) analytically (DESIGN.md §3, near-tangent caps): when the particle
+    // The constant part Φ(1) analytically (docs/design.md §3, near-tangent caps): when the particle
     // is strictly inside or outside every edge line, Σ_edges ∫ (d/ρ²) Y ds is the winding
     // integral of Y — over the whole circle or nothing — so the edges only integrate
     // Ψ = Φ(1) − Φ, which vanishes outside the support and is small near it. Otherwise

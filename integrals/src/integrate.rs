@@ -1,7 +1,7 @@
 //! The public entry points: one particle against one triangle.
 //!
 //! Every entry point validates its input, moves to the particle's frame with unit support
-//! (`u = (x' − x)/h`, DESIGN.md §1, paper eq. 13), classifies the triangle ([`Situation`]),
+//! (`u = (x' − x)/h`, docs/design.md §1, paper eq. 13), classifies the triangle ([`Situation`]),
 //! and evaluates only the primitives its caller needs through the edge reduction of
 //! [`crate::edge`].
 
@@ -497,7 +497,7 @@ fn integrate_inner<K: Kernel>(
     let mut v = [0.0; 3];
     let mut g = [Vector::zeros(); 3];
     for i in 0..3 {
-        // λᵢ(u) = αᵢ + βᵢ·u (DESIGN.md §1), all in double-double, with the opposite edge
+        // λᵢ(u) = αᵢ + βᵢ·u (docs/design.md §1), all in double-double, with the opposite edge
         // b − a = w[i+1] taken from the input coordinates: αᵢ = (a × b)/2A = (a × w)/2A.
         let a = u[(i + 1) % 3];
         let wi = w[(i + 1) % 3];
@@ -518,7 +518,7 @@ fn integrate_inner<K: Kernel>(
 }
 
 /// The barycentric set from `f64` primitives (the fast path): `Vᵢ = αᵢ M0 + βᵢ·M1`,
-/// `h Gᵢ = αᵢ G0 + G1 βᵢ` with `λᵢ(u) = αᵢ + βᵢ·u` (DESIGN.md §1); for a huge triangle the
+/// `h Gᵢ = αᵢ G0 + G1 βᵢ` with `λᵢ(u) = αᵢ + βᵢ·u` (docs/design.md §1); for a huge triangle the
 /// `αᵢ` from the input coordinates ([`fast::vertex_crosses`] of `tri`, `x`).
 #[inline(always)]
 fn barycentric_f64(

@@ -1,4 +1,4 @@
-//! The `integrals eval` engine (JSON lines in, JSON lines out), DESIGN.md §1.
+//! The `integrals eval` engine (JSON lines in, JSON lines out), docs/design.md §1.
 //!
 //! # Input
 //! One JSON object a line:

@@ -6,7 +6,7 @@
 //! `j < PIECES` is the annulus `BREAKPOINTS[j-1] ≤ r ≤ BREAKPOINTS[j]` (with `BREAKPOINTS[-1] = 0`,
 //! and `BREAKPOINTS[PIECES-1] = 1`), and zone `PIECES` is everything outside the support.
 //! In each zone the radial antiderivative `Φ_P(R) = ∫₀ᴿ f_P(r) r dr` of each primitive
-//! `P ∈ {M0, M1, G0, G1}` (DESIGN.md §1–2) is one polynomial in `R` (a constant outside).
+//! `P ∈ {M0, M1, G0, G1}` (docs/design.md §1–2) is one polynomial in `R` (a constant outside).
 //!
 //! For an edge in its own frame (signed distance `d`, coordinate `s` along it,
 //! `ρ = √(d² + s²)`), the edge integrand `(d/ρ²)·Y(û)·Φ_P(ρ)` has the closed-form

@@ -4,7 +4,7 @@
 //! # Formula
 //! For triangles `T` of a [`Mesh`] (either orientation), `Σ_T M0(T)` and `Σ_T G0(T)` are the
 //! integrals over the region they cover (with multiplicity), so by the edge reduction of
-//! DESIGN.md §2 they are a sum over the region's *boundary*: an edge shared by two triangles
+//! docs/design.md §2 they are a sum over the region's *boundary*: an edge shared by two triangles
 //! is traversed once each way and cancels, exactly, before anything is evaluated. With
 //! `Ψ = Φ − Φ(1)` the remaining constant part sums over the closed boundary to the particle's
 //! winding number `W` times the whole support disc (`M0 = 1`, `G0 = 0`):

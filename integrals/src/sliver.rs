@@ -1,4 +1,4 @@
-//! The locally accurate form for slivers (DESIGN.md §3, slivers and zero-area triangles): a
+//! The locally accurate form for slivers (docs/design.md §3, slivers and zero-area triangles): a
 //! triangle whose height over its longest edge is below [`THIN`] of that edge and of the
 //! support radius.
 //!

@@ -1,4 +1,4 @@
-//! Locally accurate forms for small elements (DESIGN.md §3, tiny triangles): a triangle whose
+//! Locally accurate forms for small elements (docs/design.md §3, tiny triangles): a triangle whose
 //! diameter is at most [`SMALL_ELEMENT`] of its distance from the particle is integrated
 //! directly, in double-double, instead of through the edge reduction.
 //!
@@ -28,7 +28,7 @@
 //! relative error is about `1e-32 · distance/diameter`: `1e-20` for a triangle `1e-12` wide.
 //! The exception is the kernel itself next to the support circle, where its monomial form
 //! cancels to ~1e-32 absolute (`w ~ (1 − q)^k` is far smaller): answers there (below ~1e-40)
-//! are right to ~1e-32 times the triangle's area, within DESIGN.md §3's 1e-32 floor.
+//! are right to ~1e-32 times the triangle's area, within docs/design.md §3's 1e-32 floor.
 //! The exactness of the radial rule (degree ≤ 23) holds for kernels of degree ≤ 21.
 
 use crate::dd::DD;

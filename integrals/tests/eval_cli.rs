@@ -1,4 +1,4 @@
-//! `integrals eval` as a user runs it: the built binary on JSON lines (DESIGN.md §1).
+//! `integrals eval` as a user runs it: the built binary on JSON lines (docs/design.md §1).
 
 use integrals::kernels::{BuiltIn, Cubic, Wendland4, Wendland6};
 use integrals::{with_builtin, Triangle};

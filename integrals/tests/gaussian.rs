@@ -1,4 +1,4 @@
-//! The Gaussian kernel (paper §V, DESIGN.md §5): closed-form identities (whole plane, discs,
+//! The Gaussian kernel (paper §V, docs/design.md §5): closed-form identities (whole plane, discs,
 //! half-planes, right triangles, tilings), the reference quadrature on random, degenerate,
 //! tiny, far-away and huge triangles for `c` in `[0.1, 100]`, vertex-order invariance,
 //! gradients as derivatives of the values, and no NaN for any finite input.
@@ -456,7 +456,7 @@ fn discs_lie_between_inscribed_and_circumscribed_polygons() {
 
 #[test]
 fn right_triangles_seen_from_their_apex_are_angle_minus_owens_t() {
-    // DESIGN.md §5 (the sign of the paper's eq. 41 corrected):
+    // docs/design.md §5 (the sign of the paper's eq. 41 corrected):
     // ∫ over (0,0), (d,0), (d, d tan β) = β/(2π) − T(√2 c d/h, tan β).
     for (c, d, beta) in [
         (1.0, 0.5, 0.3),

@@ -1,8 +1,8 @@
-//! `integrals kernels [--json]`: the constants of DESIGN.md's table, from the engine.
+//! `integrals kernels [--json]`: the constants of the table of docs/design.md §1, from the engine.
 
 use std::process::Command;
 
-/// DESIGN.md §1, typed from the design document (an independent source): name, C·π as n/d.
+/// docs/design.md §1, typed from the design document (an independent source): name, C·π as n/d.
 const TABLE: [(&str, &str, f64, f64); 6] = [
     ("wendland2", "7/π", 7.0, 1.0),
     ("wendland4", "9/π", 9.0, 1.0),

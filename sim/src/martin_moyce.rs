@@ -1,5 +1,5 @@
-//! The Martin & Moyce (1952) dam-break surge-front data (DESIGN.md §4) and the comparison with a
-//! simulated front.
+//! The Martin & Moyce (1952) dam-break surge-front data (docs/design.md §4) and the comparison
+//! with a simulated front.
 //!
 //! Column of width `a` and height `2a` (a = 2.25 in), `T = t √(2g/a)`, `Z` = front distance from
 //! the back wall divided by `a`.

@@ -30,7 +30,7 @@ pub const BUILTIN: &[(&str, &str)] = &[
     ("corner-120", include_str!("../../scenes/corner-120.toml")),
 ];
 
-/// The built-in kernels, by their `integrals` names (DESIGN.md §1).
+/// The built-in kernels, by their `integrals` names (docs/design.md §1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum KernelChoice {
@@ -381,7 +381,7 @@ pub struct BoundaryTriangle {
     pub solid: usize,
 }
 
-/// Measurement settings of a dam break (Martin & Moyce normalisation, DESIGN.md §4).
+/// Measurement settings of a dam break (Martin & Moyce normalisation, docs/design.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct DamBreak {
     /// Column width `a`.

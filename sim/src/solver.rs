@@ -2,7 +2,7 @@
 //!
 //! # Formula
 //! ```text
-//! ρᵢ      = Σⱼ m Wᵢⱼ + ρ₀ Σ_T M0(T)                                     (DESIGN.md §4)
+//! ρᵢ      = Σⱼ m Wᵢⱼ + ρ₀ Σ_T M0(T)                                     (docs/design.md §4)
 //! Dρᵢ/Dt  = Σⱼ m (vᵢ − vⱼ)·∇Wᵢⱼ + ρ₀ Σ_T G0(T)·vᵢ                        (static walls)
 //! aᵢᵖ     = −Σⱼ m (κᵢ + κⱼ) ∇Wᵢⱼ − ρ₀ Σ_T (p_b/ρ₀² + κᵢ) G0(T),  κ = p/ρ²   (paper eqs. 48–53)
 //!   mls-contact:     p_b = MLS pressure at the particle's closest point of T     (eq. 53),

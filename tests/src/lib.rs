@@ -49,7 +49,7 @@ fn pair(v: &Value) -> [f64; 2] {
     [num(&v[0]), num(&v[1])]
 }
 
-/// Loads the fixtures copied from `shared/fixtures` into `tests/data`.
+/// Loads the fixtures in `tests/data` (described in `tests/data/README.md`).
 pub fn load_fixtures() -> Vec<Case> {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/data");
     let cases = std::fs::read_to_string(format!("{dir}/cases.jsonl")).expect("cases.jsonl");
@@ -102,7 +102,8 @@ pub fn evaluate_with(
     with_builtin!(c.kernel, K => integrals::integrate_with::<K>(&tri, x, c.h, precision))
 }
 
-/// Errors of one case: absolute (`|ΔV|`, `h|ΔG|`) and scaled (DESIGN.md §3), maxima over components.
+/// Errors of one case: absolute (`|ΔV|`, `h|ΔG|`) and scaled (docs/design.md §3), maxima over
+/// components.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Errors {
     /// Worst absolute error of `V` and `M0`.
@@ -115,7 +116,7 @@ pub struct Errors {
     pub scaled_g: f64,
 }
 
-/// Error measures of DESIGN.md §3 for one result against its reference.
+/// Error measures of docs/design.md §3 for one result against its reference.
 pub fn errors(c: &Case, r: &TriangleIntegrals) -> Errors {
     let mut e = Errors::default();
     let v = r.value_weights();

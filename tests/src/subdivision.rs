@@ -74,7 +74,7 @@ pub fn recombine(
 }
 
 /// The largest disagreement between the parent and its recombined children, relative to the
-/// scales of DESIGN.md §3 floored at 1e-20 (`Σ|Vᵢ|`, `h Σ|Gᵢ|`: the kernels are non-negative):
+/// scales of docs/design.md §3 floored at 1e-20 (`Σ|Vᵢ|`, `h Σ|Gᵢ|`: the kernels are non-negative):
 /// `(value, gradient)`.
 pub fn disagreement(
     k: BuiltIn,

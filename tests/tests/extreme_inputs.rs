@@ -1,4 +1,4 @@
-//! Property tests over extreme magnitudes (DESIGN.md §3, issue "numerical stability"):
+//! Property tests over extreme magnitudes (docs/design.md §3, issue "numerical stability"):
 //! coordinates up to 1e300, `h` from 1e-300 to 1e300, huge and tiny triangles. Never a panic,
 //! never a non-finite output for finite input, invariance under vertex order, continuity as a
 //! vertex crosses the support circle.

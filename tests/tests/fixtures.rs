@@ -1,7 +1,7 @@
-//! Agreement with the high-precision fixtures (`tests/data`, copied from `shared/fixtures`;
+//! Agreement with the high-precision fixtures (`tests/data`, described in its README;
 //! 25-digit references from an independent arbitrary-precision integration).
 //!
-//! Error measures are those of DESIGN.md §3: absolute `|ΔV|` and `h|ΔG|`, and scaled (divided
+//! Error measures are those of docs/design.md §3: absolute `|ΔV|` and `h|ΔG|`, and scaled (divided
 //! by `max(∫_T |W|, 1e-20)` resp. `max(∫_T |∇W|, 1e-20)`).
 
 use std::collections::BTreeMap;
@@ -176,7 +176,7 @@ fn trap(category: &str) {
 macro_rules! traps {
     ($($name:ident => $category:literal),* $(,)?) => {
         $(
-            #[doc = concat!("The `", $category, "` trap of DESIGN.md §3 against the fixtures.")]
+            #[doc = concat!("The `", $category, "` trap of docs/design.md §3, on the fixtures.")]
             #[test]
             fn $name() {
                 trap($category);

@@ -1,4 +1,4 @@
-//! Tangent and grazing edges (DESIGN.md §3): a triangle outside the support whose edge dips
+//! Tangent and grazing edges (docs/design.md §3): a triangle outside the support whose edge dips
 //! into it by 1e-9 … 5e-2 holds answers down to 1e-80; they must be right to their own size
 //! above 1e-20 and to 1e-32 absolute below (the scaled bar of issue 4).
 //!

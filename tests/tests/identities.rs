@@ -1,4 +1,4 @@
-//! Identities of the exact integrals (DESIGN.md §3), checked on the closed forms.
+//! Identities of the exact integrals (docs/design.md §3), checked on the closed forms.
 //!
 //! None of these compares the closed forms with themselves at the same input: each side is
 //! either exact mathematics (1, 0, `x`, `I`, `λᵢ(x)`, `∇λᵢ`, `(2C/h)∫₀¹k dq` from exact
@@ -169,7 +169,7 @@ fn check_tiling(k: BuiltIn, tris: &[[[f64; 2]; 3]], x: [f64; 2], h: f64, what: &
 
 #[test]
 fn fan_around_the_particle_tiles_the_support() {
-    // The particle is the common vertex of every triangle (DESIGN.md §3's "origin on a vertex").
+    // The particle is the common vertex of all triangles ("origin on a vertex", docs/design.md §3).
     let (x, h) = ([0.7, -0.4], 0.8);
     for k in BuiltIn::ALL {
         for n in [3, 5, 8, 16, 64] {

@@ -5,7 +5,7 @@
 //! centroid is within `1.5 h` of the particle (inside, outside, straddling the support and the
 //! breakpoint circles), `h ∈ [0.1, 10]`, coordinates in `[−5, 5]²`, both orientations.
 //!
-//! Tolerances (absolute, DESIGN.md §3 measures): the closed forms must meet the bars,
+//! Tolerances (absolute, docs/design.md §3 measures): the closed forms must meet the bars,
 //! `|ΔV| ≤ 1e-14` and `h|ΔG| ≤ 1e-13` (also for `M0`, `G0`); the quadrature is itself accurate
 //! to ~1.2e-15 on such triangles (`quadrature_vs_fixtures.rs`), so we allow the bar plus
 //! `2e-15`. A failure here is a closed-form accuracy bug, not noise.

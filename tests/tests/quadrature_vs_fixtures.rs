@@ -1,7 +1,7 @@
 //! The reference quadrature (`integrals::quadrature`) against the high-precision fixtures
 //! (`tests/data`): how accurate is the yardstick itself?
 //!
-//! Measured (DESIGN.md §3 measures, worst over each category and all six kernels): absolute
+//! Measured (docs/design.md §3 measures, worst over each category and all six kernels): absolute
 //! errors ≤ 1.2e-15 on `V` and `h·G` in every category, exact zeros for `outside`. Scaled
 //! errors ≤ 6e-14 on the ordinary categories, ≤ 2e-13 on most hard ones; the exceptions are
 //! answers far below 1e-15 whose size is set by the rounding of the input geometry or by a kink

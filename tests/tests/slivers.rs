@@ -1,4 +1,4 @@
-//! Slivers and zero-area triangles (DESIGN.md §3): a triangle of height 1e-16 … 1e-4 over an
+//! Slivers and zero-area triangles (docs/design.md §3): a triangle of height 1e-16 … 1e-4 over an
 //! edge of length O(1) must keep its barycentric weights right to its own size, wherever the
 //! particle is (on the sliver's line, next to it, far from it).
 //!

@@ -1,4 +1,4 @@
-//! Tiny triangles (DESIGN.md §3): 1e-12 … 1e-4 of the support radius, anywhere, including
+//! Tiny triangles (docs/design.md §3): 1e-12 … 1e-4 of the support radius, anywhere, including
 //! across the support circle and the breakpoint circles of the B-splines, must be right to
 //! their own size.
 //!

@@ -1,4 +1,4 @@
-//! The `kernel!` macro's compile errors (STYLE.md rule 9): each bad declaration is rejected
+//! The `kernel!` macro's compile errors (a trybuild UI suite): each bad declaration is rejected
 //! with a clear message on the offending tokens, never a panic. One folder per category under
 //! `tests/ui/`; bless the `.stderr` files with `TRYBUILD=overwrite cargo test -p tests --test ui`.
 

@@ -4,7 +4,7 @@
 //!
 //! # Formula
 //! On an edge in its own frame (signed distance `d`, coordinate `s`, `ρ = √(d² + s²)`), in a
-//! zone where `Φ_P(ρ) = Σₖ cₖ ρᵏ`, the edge integrands of DESIGN.md §2 (see [`crate::edge`])
+//! zone where `Φ_P(ρ) = Σₖ cₖ ρᵏ`, the edge integrands of docs/design.md §2 (see [`crate::edge`])
 //! are sums of `Iₘ = ∫ ρᵐ ds` and `Jₘ = ∫ s ρᵐ ds`:
 //! ```text
 //! M0      d Σ cₖ I_{k−2}

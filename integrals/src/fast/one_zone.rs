@@ -13,7 +13,7 @@
 //! [`Kernel::PHI_POLY`]) and `Iₘ = ∫ ρᵐ ds` over the chord:
 //! ```text
 //! M0 = n + Σ d Σₖ cₖ ΔI_{k−2} − F(1) Θ     Ψ = Φ − Φ_outside: winding number n (0, ±1),
-//!                                          Θ the chords' angles (DESIGN.md §2)
+//!                                          Θ the chords' angles (docs/design.md §2)
 //! M1 = ∫ u w     = Σ ν ∫ (F − F(1)) ds       u w = ∇F(|u|), and ∮ ν ds = 0
 //! G0 = −∫ ∇w     = −Σ ν ∫ w ds               divergence theorem, w = 0 outside
 //! G1 = −∫ u⊗∇w   = M0 I − Σ (d ν⊗ν ∫ w ds + e⊗ν ∫ s w ds),   ∫ s w ds = ΔF
@@ -42,7 +42,7 @@
 //! # References
 //! R. Winchenbach, A. Kolb, N. Thuerey, "Fully Analytic Higher-Order Boundary Integrals for
 //! Two-Dimensional SPH", §IV (edge reduction), eqs. 27–33, for `M0`; `M1`, `G0`, `G1` by the
-//! divergence theorem on `∇F`, `∇w` and `∇(u w)` (DESIGN.md §1 definitions).
+//! divergence theorem on `∇F`, `∇w` and `∇(u w)` (docs/design.md §1 definitions).
 
 use super::simd::atan2_4;
 use super::{

@@ -11,7 +11,7 @@ use crate::math::{Point, Real};
 /// How a (normalised) triangle sits against the unit support disc `|u| < 1`.
 ///
 /// The runtime only needs to tell apart the cases with a shortcut; everything else goes through
-/// the edge reduction, which has no vertex-count cases (DESIGN.md §2). The finer per-edge
+/// the edge reduction, which has no vertex-count cases (docs/design.md §2). The finer per-edge
 /// situations are [`EdgeSituation`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Situation {

@@ -8,7 +8,7 @@
 //! In `z = √2·c·(x' − x)/h` the kernel is the standard bivariate normal density
 //! `φ₂(z) = e^(−|z|²/2)/(2π)`, and with `φ`, `Φ` the 1-D normal density and distribution:
 //!
-//! **M0** (paper eqs. 42–47, with the sign of eq. 41 corrected, DESIGN.md §5): the signed fans
+//! **M0** (paper eqs. 42–47, with the sign of eq. 41 corrected, docs/design.md §5): the signed fans
 //! `(0, p, q)` of the three edges. For an edge at signed distance `D` (positive when the particle
 //! is on the inner side), with coordinates `t₀ < t₁` along it from the foot of the perpendicular,
 //! the right triangle `(0, foot, foot + t e)` holds `atan(t/|D|)/(2π) − T(|D|, t/|D|)`; the angle

@@ -1,4 +1,4 @@
-//! The built-in kernels (DESIGN.md §1), each declared with [`crate::kernel!`], and
+//! The built-in kernels (docs/design.md §1), each declared with [`crate::kernel!`], and
 //! [`BuiltIn`], their run-time selection by name.
 //!
 //! File names follow the kernels' usual names (`wendland_c2.rs` declares `Wendland2`, whose
@@ -73,7 +73,7 @@ macro_rules! with_builtin {
 }
 
 impl BuiltIn {
-    /// All built-in kernels, in the order of DESIGN.md's table.
+    /// All built-in kernels, in the order of the table of docs/design.md §1.
     pub const ALL: [BuiltIn; 6] = [
         BuiltIn::Wendland2,
         BuiltIn::Wendland4,

@@ -3,7 +3,7 @@
 //!
 //! Nothing here uses the generated antiderivatives, the edge reduction, or the barycentric
 //! algebra of the closed forms (`Vᵢ = αᵢ M0 + βᵢ·M1`, …): every output is integrated directly
-//! from its definition (DESIGN.md §1),
+//! from its definition (docs/design.md §1),
 //! ```text
 //! Vᵢ   = ∫_T λᵢ W          M0 = ∫_T W          (λᵢ evaluated pointwise)
 //! h·Gᵢ = ∫_T λᵢ h∇ₓW       h·G0 = ∫_T h∇ₓW     ∇ₓW(x − x') = C/h³ k'(r/h) (x − x')/r
@@ -51,7 +51,7 @@
 //! # Accuracy
 //! Against the 25-digit fixtures (`tests/tests/quadrature_vs_fixtures.rs`, all 16 categories,
 //! six kernels): absolute errors ≤ 1.2e-15 on `V` and `h·G` everywhere, exact zeros outside the
-//! support, scaled errors (DESIGN.md §3) ≤ 6e-14 on the ordinary categories. Typical cost:
+//! support, scaled errors (docs/design.md §3) ≤ 6e-14 on the ordinary categories. Typical cost:
 //! about 1000 rays (a few hundred µs) per triangle.
 //!
 //! # Example
@@ -96,7 +96,7 @@ pub enum KernelValues {
 /// Integrals of one particle against one triangle computed by [quadrature](self).
 ///
 /// Same quantities and units as [`crate::TriangleIntegrals`], plus the absolute integrals used
-/// by the scaled error measures of DESIGN.md §3 and diagnostics of the quadrature.
+/// by the scaled error measures of docs/design.md §3 and diagnostics of the quadrature.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reference {
     /// `Vᵢ = ∫_T λᵢ W` (dimensionless), one per vertex as given.
@@ -182,7 +182,7 @@ pub struct Options {
     pub direct: bool,
     /// Absolute error estimates (dimensionless, `V` and `h·G`) below this are never refined,
     /// whatever the relative tolerance: it bounds the work on triangles whose answers are far
-    /// below any meaningful size (DESIGN.md §3 asks for `1e-32` absolute below `1e-20`).
+    /// below any meaningful size (docs/design.md §3 asks for `1e-32` absolute below `1e-20`).
     pub abs_floor: Real,
 }
 
