@@ -24,6 +24,9 @@ pub mod dd;
 pub mod edge;
 mod error;
 mod fast;
+mod frame;
+#[doc(hidden)]
+pub mod gauss_legendre;
 pub mod geometry;
 mod integrate;
 pub mod jsonl;
@@ -35,6 +38,7 @@ pub mod mesh;
 pub mod quadrature;
 mod reject;
 pub mod report;
+mod results;
 pub mod scalar;
 mod sliver;
 mod small_element;
@@ -45,10 +49,10 @@ pub use fast::fast_error_scale;
 pub use geometry::Triangle;
 pub use integrate::{
     integrate, integrate_with, value, value_and_gradient, value_and_gradient_with, value_with,
-    Precision, TriangleIntegrals, ValueGradient,
 };
 pub use kernel::{Kernel, KernelInfo, PieceInfo};
 pub use many::{integrate_many, value_and_gradient_many, value_many, Pair};
+pub use results::{Precision, TriangleIntegrals, ValueGradient};
 
 /// Declares SPH kernels by their polynomial shape. Requires the `macros` feature (default).
 #[cfg(feature = "macros")]

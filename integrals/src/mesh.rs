@@ -27,10 +27,12 @@
 
 use crate::edge::{cross, V2};
 use crate::error::IntegralError;
+use crate::frame::U_LIMIT;
 use crate::geometry::Triangle;
-use crate::integrate::{value_and_gradient_with, Precision, ValueGradient, U_LIMIT};
+use crate::integrate::value_and_gradient_with;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
+use crate::results::{Precision, ValueGradient};
 use crate::{fast, reject};
 use std::cell::RefCell;
 use std::collections::HashMap;

@@ -28,7 +28,7 @@
 
 use crate::dd::DD;
 use crate::edge::{cross, dot, gauss_legendre_dd, V2};
-use crate::integrate::Normalized;
+use crate::frame::Normalized;
 use crate::kernel::Kernel;
 use crate::small_element::{add_node, Weights};
 

@@ -33,7 +33,7 @@
 
 use crate::dd::DD;
 use crate::edge::{cross, dot, gauss_legendre_dd, V2};
-use crate::integrate::Normalized;
+use crate::frame::Normalized;
 use crate::kernel::Kernel;
 
 /// Largest ratio `diameter / distance` for which a triangle is integrated directly.
@@ -299,7 +299,7 @@ fn fan<K: Kernel>(n: &Normalized) -> Weights {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::integrate::normalize;
+    use crate::frame::normalize;
     use crate::kernels::{Cubic, Wendland4, Wendland6};
     use crate::math::Point;
     use crate::Triangle;

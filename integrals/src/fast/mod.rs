@@ -1209,7 +1209,7 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
         .iter()
         .chain(&uy)
         .fold(h.is_finite() & (h >= 1e-150), |ok, c| {
-            ok & (c.abs() <= crate::integrate::U_LIMIT)
+            ok & (c.abs() <= crate::frame::U_LIMIT)
         });
     if !ok {
         return None;

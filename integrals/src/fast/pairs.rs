@@ -23,7 +23,7 @@ use super::one_zone::{
 };
 use super::simd::atan2_4;
 use super::{needs_direct_forms_lanes, F4};
-use crate::integrate::U_LIMIT;
+use crate::frame::U_LIMIT;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
 use crate::reject::{box_beyond_lanes, REJECT_MARGIN};

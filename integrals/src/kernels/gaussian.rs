@@ -73,8 +73,8 @@
 use crate::dd::DD;
 use crate::error::IntegralError;
 use crate::geometry::Triangle;
-use crate::integrate::{TriangleIntegrals, ValueGradient};
 use crate::math::{Point, Real, Vector};
+use crate::results::{TriangleIntegrals, ValueGradient};
 use crate::special::owens_t::{complement, owens_t_core};
 use crate::special::{norm_interval, norm_pdf, FRAC_1_2PI};
 use std::f64::consts::{PI, SQRT_2};
@@ -886,7 +886,7 @@ fn duffy(which: usize) -> &'static [(Real, Real, Real)] {
         ORDERS
             .iter()
             .map(|&(n, _)| {
-                let r = crate::quadrature::gauss_legendre::compute(n);
+                let r = crate::gauss_legendre::compute(n);
                 let mut out = Vec::with_capacity(n * n);
                 for (xs, ws) in r.nodes.iter().zip(&r.weights) {
                     let s = 0.5 * (1.0 + xs);

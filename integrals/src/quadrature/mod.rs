@@ -70,7 +70,8 @@
 mod angular;
 mod dd;
 mod direct;
-pub mod gauss_legendre;
+#[doc(inline)]
+pub use crate::gauss_legendre;
 pub mod gaussian;
 mod polar;
 pub mod shape;

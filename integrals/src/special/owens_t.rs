@@ -323,7 +323,7 @@ pub(crate) mod tests {
     /// Gauss–Legendre nodes and weights on `[-1, 1]` in double-double: the `f64` rule refined by
     /// Newton steps on the Legendre recurrence carried out in double-double.
     pub(crate) fn gauss_legendre_dd(n: usize) -> Vec<(DD, DD)> {
-        let rule = crate::quadrature::gauss_legendre::rule(n);
+        let rule = crate::gauss_legendre::rule(n);
         let legendre = |x: DD| -> (DD, DD) {
             let (mut p0, mut p1) = (DD::ONE, x);
             for k in 2..=n {
