@@ -28,7 +28,7 @@ use crate::dd::DD;
 use crate::geometry::EdgeSituation;
 use crate::kernel::Kernel;
 use crate::math::{Matrix, Real, Vector};
-use crate::scalar::Scalar;
+use crate::scalar::{cross, dot, Scalar};
 use std::sync::OnceLock;
 
 /// Which primitives an entry point needs; the others are never computed.
@@ -64,7 +64,7 @@ impl Terms {
 }
 
 /// A 2-vector of scalars.
-pub type V2<T> = [T; 2];
+pub use crate::scalar::V2;
 
 /// The four primitives of a region in normalised coordinates (docs/design.md §1), in scalar
 /// type `T`.
@@ -388,16 +388,6 @@ fn accumulate<T: Scalar, const N: usize>(
 
 /// Maximum number of zones inside the support supported by the runtime's fixed-size buffers.
 pub const MAX_ZONES: usize = 16;
-
-#[inline]
-pub(crate) fn dot<T: Scalar>(a: V2<T>, b: V2<T>) -> T {
-    a[0] * b[0] + a[1] * b[1]
-}
-
-#[inline]
-pub(crate) fn cross<T: Scalar>(a: V2<T>, b: V2<T>) -> T {
-    a[0] * b[1] - a[1] * b[0]
-}
 
 /// The edge integral from `p` to `p + pq` (normalised coordinates) in its own frame; returns
 /// the unit direction `e` with the sums (components along `ν = (e_y, −e_x)` and `e`).

@@ -345,7 +345,7 @@ fn barycentric_f64(
     w: &[V2<Real>; 3],
     (tri, x, h): (&Triangle, Point, Real),
 ) -> TriangleIntegrals {
-    let cross = edge::cross::<Real>;
+    let cross = crate::scalar::cross::<Real>;
     // (A product, not a quotient: `1/h` is exact for the powers of two and within an ulp
     // otherwise, far inside the fast path's error.)
     let ih = 1.0 / h;

@@ -25,7 +25,6 @@
 //! R. Winchenbach, A. Kolb, N. Thuerey, "Fully Analytic Higher-Order Boundary Integrals for
 //! Two-Dimensional SPH", §IV (edge reduction), §VI (boundary density and pressure terms).
 
-use crate::edge::{cross, V2};
 use crate::error::IntegralError;
 use crate::frame::U_LIMIT;
 use crate::geometry::Triangle;
@@ -33,6 +32,7 @@ use crate::integrate::value_and_gradient_with;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
 use crate::results::{Precision, ValueGradient};
+use crate::scalar::{cross, V2};
 use crate::{fast, reject};
 use std::cell::RefCell;
 use std::collections::HashMap;

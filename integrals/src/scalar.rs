@@ -111,3 +111,17 @@ impl Scalar for DD {
         DD::lt(self, other)
     }
 }
+
+pub type V2<T> = [T; 2];
+
+/// `a · b`.
+#[inline]
+pub(crate) fn dot<T: Scalar>(a: V2<T>, b: V2<T>) -> T {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+/// `a × b` (the z component).
+#[inline]
+pub(crate) fn cross<T: Scalar>(a: V2<T>, b: V2<T>) -> T {
+    a[0] * b[1] - a[1] * b[0]
+}

@@ -27,9 +27,10 @@
 //! `(s, n)` directly, so nothing is divided by a small difference.
 
 use crate::dd::DD;
-use crate::edge::{cross, dot, gauss_legendre_dd, V2};
+use crate::edge::gauss_legendre_dd;
 use crate::frame::Normalized;
 use crate::kernel::Kernel;
+use crate::scalar::{cross, dot, V2};
 use crate::small_element::{add_node, Weights};
 
 /// Largest `height / longest edge` for which the sliver form is used (above it the closed

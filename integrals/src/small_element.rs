@@ -32,9 +32,10 @@
 //! The exactness of the radial rule (degree ≤ 23) holds for kernels of degree ≤ 21.
 
 use crate::dd::DD;
-use crate::edge::{cross, dot, gauss_legendre_dd, V2};
+use crate::edge::gauss_legendre_dd;
 use crate::frame::Normalized;
 use crate::kernel::Kernel;
+use crate::scalar::{cross, dot, V2};
 
 /// Largest ratio `diameter / distance` for which a triangle is integrated directly.
 pub(crate) const SMALL_ELEMENT: f64 = 0.01;

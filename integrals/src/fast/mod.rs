@@ -39,11 +39,12 @@
 //! R. Winchenbach, A. Kolb, N. Thuerey, "Fully Analytic Higher-Order Boundary Integrals for
 //! Two-Dimensional SPH", §IV (edge reduction), eqs. 27–33 (the powers of `ρ` on an edge).
 
-use crate::edge::{cross, Primitives, Terms, V2};
-use crate::geometry::Triangle;
+use crate::edge::{Primitives, Terms, V2};
+use crate::geometry::{dist2_to_segment, Triangle};
 use crate::kernel::Kernel;
 use crate::math::{Point, Real};
 use crate::reject::{differences, hi, lo, REJECT_MARGIN};
+use crate::scalar::cross;
 use crate::{sliver, small_element};
 
 mod one_zone;
@@ -1170,20 +1171,6 @@ fn needs_direct_forms_lanes(l2_max: F4, r2_min: F4, area2: F4) -> F4 {
     let thin = 2.0 * sliver::THIN;
     l2_max.simd_le(F4::splat(small * small) * r2_min)
         | (area2 * area2).simd_le(F4::splat(thin * thin) * l2_max * l2_max.fast_min(F4::splat(1.0)))
-}
-
-/// `|p + t w|²` minimised over `t ∈ [0, 1]`: the squared distance from the particle (the
-/// origin) to the segment from `p` to `p + w`.
-#[inline(always)]
-pub(crate) fn dist2_to_segment(p: V2<Real>, w: V2<Real>) -> Real {
-    let l2 = w[0] * w[0] + w[1] * w[1];
-    let t = if l2 > 0.0 {
-        (-(p[0] * w[0] + p[1] * w[1]) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (qx, qy) = (p[0] + t * w[0], p[1] + t * w[1]);
-    qx * qx + qy * qy
 }
 
 /// The fast path, or `None` when the pair needs the general path: invalid input (whose

@@ -73,13 +73,22 @@ pub enum EdgeSituation {
 
 /// Squared distance from the origin to the segment `[a, b]`.
 pub fn segment_distance2(a: Point, b: Point) -> Real {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    if len2 == 0.0 {
-        return a.coords.norm_squared();
-    }
-    let t = (-a.coords.dot(&ab) / len2).clamp(0.0, 1.0);
-    (a.coords + ab * t).norm_squared()
+    dist2_to_segment([a.x, a.y], [b.x - a.x, b.y - a.y])
+}
+
+/// `|p + t w|²` minimised over `t ∈ [0, 1]`: the squared distance from the origin (the
+/// particle) to the segment from `p` to `p + w` (`|p|²` for `w = 0`). The one point–segment
+/// distance of the runtime (the reference quadrature keeps its own, `quadrature::direct`).
+#[inline(always)]
+pub(crate) fn dist2_to_segment(p: [Real; 2], w: [Real; 2]) -> Real {
+    let l2 = w[0] * w[0] + w[1] * w[1];
+    let t = if l2 > 0.0 {
+        (-(p[0] * w[0] + p[1] * w[1]) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let (qx, qy) = (p[0] + t * w[0], p[1] + t * w[1]);
+    qx * qx + qy * qy
 }
 
 /// Classifies a normalised triangle against the unit support disc.

@@ -75,6 +75,7 @@ use crate::error::IntegralError;
 use crate::geometry::Triangle;
 use crate::math::{Point, Real, Vector};
 use crate::results::{TriangleIntegrals, ValueGradient};
+use crate::scalar::{cross, dot};
 use crate::special::owens_t::{complement, owens_t_core};
 use crate::special::{norm_interval, norm_pdf, FRAC_1_2PI};
 use std::f64::consts::{PI, SQRT_2};
@@ -308,17 +309,7 @@ impl Out {
     }
 }
 
-type V2 = [DD; 2];
-
-#[inline]
-fn cross(a: V2, b: V2) -> DD {
-    a[0] * b[1] - a[1] * b[0]
-}
-
-#[inline]
-fn dot(a: V2, b: V2) -> DD {
-    a[0] * b[0] + a[1] * b[1]
-}
+type V2 = crate::scalar::V2<DD>;
 
 /// Coordinates larger than this (in units of the kernel's standard deviation) are rejected as
 /// an overflow: they leave no room for the products of the geometry.
