@@ -31,8 +31,8 @@ use crate::fast;
 use crate::fast::pairs::{self, PairRef, Status};
 use crate::geometry::Triangle;
 use crate::kernel::Kernel;
-use crate::math::{Point, Real, Vector};
-use crate::reject::{self, F4};
+use crate::math::{Point, Real, Vector, F4};
+use crate::reject;
 use crate::{
     integrate_with, value_and_gradient_with, value_with, Precision, TriangleIntegrals,
     ValueGradient,

@@ -1,4 +1,5 @@
-//! The one scalar alias and the nalgebra types used everywhere (runtime and generated code).
+//! The one scalar alias, the nalgebra types used everywhere (runtime and generated code), and
+//! the four-lane SIMD type.
 
 /// The floating-point type of every computation.
 pub type Real = f64;
@@ -8,6 +9,10 @@ pub type Point = nalgebra::Point2<Real>;
 pub type Vector = nalgebra::Vector2<Real>;
 /// A 2×2 matrix (the symmetric tensor `G1`).
 pub type Matrix = nalgebra::Matrix2<Real>;
+
+/// Four `f64` lanes (`wide::f64x4`: two SSE2 registers on x86-64, one AVX register where AVX
+/// is enabled at compile time): the fast path's and the batch rejection's SIMD type.
+pub(crate) type F4 = wide::f64x4;
 
 /// `2^−⌈log₂ size⌉`: the power of two that scales `size` into `(1/2, 1]` (exactly, by
 /// multiplication), clamped to the normal range `[2^−1022, 2^1022]`. Built from its bits:

@@ -39,10 +39,7 @@
 //! exact zeros there too.
 
 use crate::geometry::Triangle;
-use crate::math::{Point, Real};
-
-/// Four `f64` lanes (the fast path's lanes).
-pub(crate) type F4 = wide::f64x4;
+use crate::math::{Point, Real, F4};
 
 /// The margin of the support-square rejects, far above the rounding of `(v − x)/h`.
 pub(crate) const REJECT_MARGIN: Real = 1.0 + 1e-9;

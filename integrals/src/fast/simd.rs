@@ -12,7 +12,7 @@
 use wide::bytemuck::cast;
 use wide::u64x4;
 
-pub(super) type F4 = wide::f64x4;
+pub(super) use crate::math::F4;
 
 /// `ln(n/d)` for positive, finite, normal lanes `n`, `d` (the fast path's ratios
 /// `(b + ρ_b)/(a + ρ_a)`), with one division, after fdlibm's `e_log.c` (Sun Microsystems, 1993),
