@@ -101,7 +101,7 @@ fn value_with_full<K: Kernel>(
         match fast::fast_or_none::<K, { fast::VALUE }>(tri, x, h) {
             Some(Fast::Zero) => return Ok(0.0),
             Some(Fast::Disc(..)) => return Ok(1.0),
-            Some(Fast::Edges(p, _, _)) if p.m0.is_finite() => return Ok(p.m0),
+            Some(Fast::Edges(p, _)) if p.m0.is_finite() => return Ok(p.m0),
             _ => {}
         }
     }
@@ -179,7 +179,7 @@ fn value_and_gradient_inner<K: Kernel>(
                     gradient: Vector::zeros(),
                 })
             }
-            Some(Fast::Edges(p, _, _)) if (p.m0 + p.g0[0] + p.g0[1]).is_finite() => {
+            Some(Fast::Edges(p, _)) if (p.m0 + p.g0[0] + p.g0[1]).is_finite() => {
                 return Ok(ValueGradient {
                     value: p.m0,
                     gradient: Vector::new(p.g0[0], p.g0[1]) / h,
@@ -253,14 +253,14 @@ fn integrate_with_full<K: Kernel>(
     if precision == Precision::Fast {
         match fast::fast_or_none::<K, { fast::ALL }>(tri, x, h) {
             Some(Fast::Zero) => return Ok(TriangleIntegrals::zero()),
-            Some(Fast::Disc(u, w)) => {
+            Some(Fast::Disc(c)) => {
                 let p = Primitives::<f64>::full_support::<K>();
-                return Ok(barycentric_f64(&p, &u, &w, (tri, x, h)));
+                return Ok(barycentric_f64(&p, &c, h));
             }
-            Some(Fast::Edges(p, u, w)) => {
+            Some(Fast::Edges(p, c)) => {
                 // (Never non-finite in the fast path's range; if it were, the general path
                 // decides.)
-                let r = barycentric_f64(&p, &u, &w, (tri, x, h));
+                let r = barycentric_f64(&p, &c, h);
                 if r.is_finite() {
                     return Ok(r);
                 }
@@ -337,26 +337,20 @@ fn integrate_inner<K: Kernel>(
 
 /// The barycentric set from `f64` primitives (the fast path): `Vᵢ = αᵢ M0 + βᵢ·M1`,
 /// `h Gᵢ = αᵢ G0 + G1 βᵢ` with `λᵢ(u) = αᵢ + βᵢ·u` (docs/design.md §1); for a huge triangle the
-/// `αᵢ` from the input coordinates ([`fast::vertex_crosses`] of `tri`, `x`).
+/// `αᵢ` from the input coordinates (the corners' [`fast::vertex_crosses`]).
 #[inline(always)]
-fn barycentric_f64(
-    p: &Primitives<Real>,
-    u: &[V2<Real>; 3],
-    w: &[V2<Real>; 3],
-    (tri, x, h): (&Triangle, Point, Real),
-) -> TriangleIntegrals {
+fn barycentric_f64(p: &Primitives<Real>, c: &fast::Corners, h: Real) -> TriangleIntegrals {
+    let (u, w) = (&c.u, &c.w);
     let cross = crate::scalar::cross::<Real>;
     // (A product, not a quotient: `1/h` is exact for the powers of two and within an ulp
     // otherwise, far inside the fast path's error.)
     let ih = 1.0 / h;
-    let (cr, area2) = if fast::is_huge(u) {
-        fast::vertex_crosses(tri, x, h)
-    } else {
+    let (cr, area2) = c.huge.unwrap_or_else(|| {
         (
             [0, 1, 2].map(|j| cross(u[j], w[j])),
             cross(w[0], [-w[2][0], -w[2][1]]),
         )
-    };
+    });
     let inv_area2 = 1.0 / area2;
     let mut v = [0.0; 3];
     let mut g = [Vector::zeros(); 3];

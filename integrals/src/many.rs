@@ -247,7 +247,7 @@ pub fn integrate_many<K: Kernel>(
         || Ok(TriangleIntegrals::zero()),
         |g, outside, out| {
             let lanes = pairs::fast4::<K, { fast::ALL }>(g);
-            let (status, full) = (lanes.status, lanes.barycentric(K::G1_DISC, g));
+            let (status, full) = (lanes.status, lanes.barycentric(K::G1_DISC));
             for l in 0..4 {
                 out.push(match status[l] {
                     _ if outside & (1 << l) != 0 => Ok(TriangleIntegrals::zero()),

@@ -68,11 +68,21 @@ use simd::F4;
 pub(crate) enum Fast {
     /// Every integral is exactly zero (outside the support, or a degenerate triangle).
     Zero,
-    /// The triangle contains the whole support disc (vertices `u`, edge vectors `w`).
-    Disc([V2<Real>; 3], [V2<Real>; 3]),
-    /// The primitives (orientation applied), with the vertices `u` and edge vectors `w` in
-    /// normalised coordinates (for the barycentric weights).
-    Edges(Primitives<Real>, [V2<Real>; 3], [V2<Real>; 3]),
+    /// The triangle contains the whole support disc.
+    Disc(Corners),
+    /// The primitives (orientation applied), with the triangle (for the barycentric weights).
+    Edges(Primitives<Real>, Corners),
+}
+
+/// The triangle in the particle's frame, as the fast path sees it: vertices `u` and edge
+/// vectors `w` in normalised coordinates and, for a huge triangle ([`FAR_VERTEX`]), its
+/// [`vertex_crosses`] (computed once: the chords' lines and the barycentric coordinates both
+/// use them).
+#[derive(Clone, Copy)]
+pub(crate) struct Corners {
+    pub u: [V2<Real>; 3],
+    pub w: [V2<Real>; 3],
+    pub huge: Option<([Real; 3], Real)>,
 }
 
 /// `p × w` as the exact difference of the two rounded products (their errors by `two_prod`
@@ -109,7 +119,7 @@ pub(crate) fn vertex_crosses(tri: &Triangle, x: Point, h: Real) -> ([Real; 3], R
 
 /// Whether a normalised coordinate exceeds [`FAR_VERTEX`].
 #[inline(always)]
-pub(crate) fn is_huge(u: &[V2<Real>; 3]) -> bool {
+fn is_huge(u: &[V2<Real>; 3]) -> bool {
     u.iter()
         .flatten()
         .fold(false, |f, c| f | (c.abs() > FAR_VERTEX))
@@ -183,13 +193,13 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
             None
         };
     }
-    if <K as FastPlan>::ONE_ZONE || <K as FastPlan>::IN_PARTS {
-        let huge = is_huge(&u).then(|| vertex_crosses(tri, x, h).0);
-        return if <K as FastPlan>::ONE_ZONE {
-            one_zone::fast::<one_zone::Whole<K>, TM>(&u, &w, area2, huge.as_ref())
-        } else {
-            one_zone::fast_in_parts::<K, TM>(&u, &w, area2, huge.as_ref())
-        };
+    let huge = is_huge(&u).then(|| vertex_crosses(tri, x, h));
+    let corners = Corners { u, w, huge };
+    if <K as FastPlan>::ONE_ZONE {
+        return one_zone::fast::<one_zone::Whole<K>, TM>(&corners, area2);
+    }
+    if <K as FastPlan>::IN_PARTS {
+        return one_zone::fast_in_parts::<K, TM>(&corners, area2);
     }
     // Cheap reject: the particle beyond one edge's line by more than the support radius
     // (`σ (u × w) < −|w|`, squared, with the same margin).
@@ -210,14 +220,18 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
     if r2_min >= 1.0 {
         // No edge reaches into the support: the disc is wholly inside or wholly outside.
         let inside = (0..3).all(|i| sigma * cross(u[i], u[(i + 1) % 3]) > 0.0);
-        return Some(if inside { Fast::Disc(u, w) } else { Fast::Zero });
+        return Some(if inside {
+            Fast::Disc(corners)
+        } else {
+            Fast::Zero
+        });
     }
     if needs_direct_forms(l2_max, r2_min, area2) {
         return None;
     }
     // The triangle's own edges, integrating Φ.
     let p = edges3::<K, TM, false>(&u, &w);
-    Some(Fast::Edges(oriented(p, area2), u, w))
+    Some(Fast::Edges(oriented(p, area2), corners))
 }
 
 /// The primitives of edges taken in the orientation of `area2`'s sign, for the triangle.

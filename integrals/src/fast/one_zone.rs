@@ -47,9 +47,9 @@
 use super::simd::atan2_4;
 use super::{
     cross_exact, delta_log4, half_turn, hi, lo, mac, needs_direct_forms, oriented, recurrence,
-    terms_of, Fast, FastPlan, BETA, F4, WIDTH,
+    terms_of, Corners, Fast, FastPlan, BETA, F4, WIDTH,
 };
-use crate::edge::{Primitives, V2};
+use crate::edge::Primitives;
 use crate::kernel::Kernel;
 use crate::math::Real;
 
@@ -353,14 +353,9 @@ fn next_vertex(v: F4, pad: Real) -> F4 {
 /// slivers to the general path ([`super::needs_direct_forms`]), as [`super::fast_or_none`]
 /// does, and a part's particle on an edge's line too.
 #[inline(always)]
-pub(super) fn fast<P: Piece, const TM: u8>(
-    u: &[V2<Real>; 3],
-    w: &[V2<Real>; 3],
-    area2: Real,
-    huge: Option<&[Real; 3]>,
-) -> Option<Fast> {
-    let g = edge_lanes(u, w, area2, 2.0, huge)?;
-    chords::<P, TM>(&g, u, w, area2, 1.0)
+pub(super) fn fast<P: Piece, const TM: u8>(c: &Corners, area2: Real) -> Option<Fast> {
+    let g = edge_lanes(c, area2, 2.0)?;
+    chords::<P, TM>(&g, c, area2, 1.0)
 }
 
 /// A triangle's edges in lanes, at the support radius: what [`chords`] needs at any radius.
@@ -388,13 +383,8 @@ struct EdgeLanes {
 /// exact where a coordinate exceeds `far` (`None` for an edge whose squared length
 /// underflows).
 #[inline(always)]
-fn edge_lanes(
-    u: &[V2<Real>; 3],
-    w: &[V2<Real>; 3],
-    area2: Real,
-    far: Real,
-    huge: Option<&[Real; 3]>,
-) -> Option<EdgeLanes> {
+fn edge_lanes(corners: &Corners, area2: Real, far: Real) -> Option<EdgeLanes> {
+    let (u, w) = (&corners.u, &corners.w);
     let sigma = area2.signum();
     // Lane 3: the edge from (0, 2) to (1, 2), beyond the support.
     let px = F4::new([u[0][0], u[1][0], u[2][0], 0.0]);
@@ -418,8 +408,8 @@ fn edge_lanes(
         } else {
             0
         },
-        match huge {
-            Some(c) => (0b111, F4::new([c[0], c[1], c[2], 0.0])),
+        match corners.huge {
+            Some((c, _)) => (0b111, F4::new([c[0], c[1], c[2], 0.0])),
             None => (0, F4::splat(0.0)),
         },
     );
@@ -521,12 +511,11 @@ pub(super) fn edge_terms(
 }
 
 /// The chords of the edges `g` inside the circle of radius `b` (`ib = 1/b`), for part `P`
-/// (in its coordinates `u/b`: `area2` is theirs); `u`, `w` as given to [`fast`].
+/// (in its coordinates `u/b`: `area2` is theirs); `corners` as given to [`fast`].
 #[inline(always)]
 fn chords<P: Piece, const TM: u8>(
     g: &EdgeLanes,
-    u: &[V2<Real>; 3],
-    w: &[V2<Real>; 3],
+    corners: &Corners,
     area2: Real,
     ib: Real,
 ) -> Option<Fast> {
@@ -540,7 +529,7 @@ fn chords<P: Piece, const TM: u8>(
     if live.to_bitmask() & 7 == 0 {
         // No edge reaches into the support: the disc is wholly inside or wholly outside.
         return Some(if cross_in {
-            Fast::Disc(*u, *w)
+            Fast::Disc(*corners)
         } else {
             Fast::Zero
         });
@@ -559,8 +548,8 @@ fn chords<P: Piece, const TM: u8>(
             // (A part's coordinates are scaled: the general path.)
             return None;
         }
-        let p = super::edges3::<P::K, TM, false>(u, w);
-        return Some(Fast::Edges(oriented(p, area2), *u, *w));
+        let p = super::edges3::<P::K, TM, false>(&corners.u, &corners.w);
+        return Some(Fast::Edges(oriented(p, area2), *corners));
     }
     // ρ at the chords' ends: 1 where clipped (the vertex outside the support), the vertex's
     // own distance where not.
@@ -615,7 +604,7 @@ fn chords<P: Piece, const TM: u8>(
         let r = lanes_sum(0.5 * (da * s2 + c.f * c2));
         out.g1 = [out.m0 - (p + q), r, out.m0 - (p - q)];
     }
-    Some(Fast::Edges(oriented(out, area2), *u, *w))
+    Some(Fast::Edges(oriented(out, area2), *corners))
 }
 
 /// The fast path for a piecewise kernel as the sum of its one-zone parts ([`Part`],
@@ -624,32 +613,27 @@ fn chords<P: Piece, const TM: u8>(
 /// primitives scaled back (`M0`, `G1` unchanged, `M1` by `b_j`, `G0` by `1/b_j`). The outer part
 /// decides the triangles that miss the support or hold all of it.
 #[inline(always)]
-pub(super) fn fast_in_parts<K: Kernel, const TM: u8>(
-    u: &[V2<Real>; 3],
-    w: &[V2<Real>; 3],
-    area2: Real,
-    huge: Option<&[Real; 3]>,
-) -> Option<Fast> {
+pub(super) fn fast_in_parts<K: Kernel, const TM: u8>(c: &Corners, area2: Real) -> Option<Fast> {
     let n = K::BREAKPOINTS.len();
     let mut sum = Primitives::zero();
     // The edges once (the cross products exact from the inner radius's `2b`); the outer part
     // first (j = n − 1, b = 1: no scaling).
-    let g = edge_lanes(u, w, area2, 2.0 * K::BREAKPOINTS[0], huge)?;
+    let g = edge_lanes(c, area2, 2.0 * K::BREAKPOINTS[0])?;
     let outer = if n == 3 {
-        part::<Part<K, 2>, TM>(&g, u, w, area2, 1.0, &mut sum)?
+        part::<Part<K, 2>, TM>(&g, c, area2, 1.0, &mut sum)?
     } else {
-        part::<Part<K, 1>, TM>(&g, u, w, area2, 1.0, &mut sum)?
+        part::<Part<K, 1>, TM>(&g, c, area2, 1.0, &mut sum)?
     };
     match outer {
         Fast::Zero => return Some(Fast::Zero),
-        Fast::Disc(..) => return Some(Fast::Disc(*u, *w)),
+        Fast::Disc(..) => return Some(Fast::Disc(*c)),
         Fast::Edges(..) => {}
     }
-    part::<Part<K, 0>, TM>(&g, u, w, area2, K::BREAKPOINTS[0], &mut sum)?;
+    part::<Part<K, 0>, TM>(&g, c, area2, K::BREAKPOINTS[0], &mut sum)?;
     if n == 3 {
-        part::<Part<K, 1>, TM>(&g, u, w, area2, K::BREAKPOINTS[1], &mut sum)?;
+        part::<Part<K, 1>, TM>(&g, c, area2, K::BREAKPOINTS[1], &mut sum)?;
     }
-    Some(Fast::Edges(sum, *u, *w))
+    Some(Fast::Edges(sum, *c))
 }
 
 /// Adds part `P` at radius `b` to `sum` (the orientation applied); its [`Fast`] tells how the
@@ -657,14 +641,13 @@ pub(super) fn fast_in_parts<K: Kernel, const TM: u8>(
 #[inline(always)]
 fn part<P: Piece, const TM: u8>(
     g: &EdgeLanes,
-    u: &[V2<Real>; 3],
-    w: &[V2<Real>; 3],
+    corners: &Corners,
     area2: Real,
     b: Real,
     sum: &mut Primitives<Real>,
 ) -> Option<Fast> {
     let ib = 1.0 / b;
-    let out = chords::<P, TM>(g, u, w, area2 * ib * ib, ib)?;
+    let out = chords::<P, TM>(g, corners, area2 * ib * ib, ib)?;
     match &out {
         Fast::Zero => {}
         Fast::Disc(..) => {

@@ -57,6 +57,18 @@ pub(crate) struct Lanes {
     pub u: [[F4; 2]; 3],
     pub w: [[F4; 2]; 3],
     pub h: F4,
+    pub huge: Huge4,
+}
+
+/// The lanes of huge triangles ([`super::FAR_VERTEX`]) and their [`super::vertex_crosses`]
+/// (zero in the other lanes), computed once for the chords and the barycentric weights.
+#[derive(Clone, Copy)]
+pub(crate) struct Huge4 {
+    pub mask: u32,
+    /// `uᵢ × uᵢ₊₁` per edge.
+    pub cr: [F4; 3],
+    /// Their sum, the doubled signed area.
+    pub area2: F4,
 }
 
 #[inline(always)]
@@ -94,6 +106,7 @@ struct Setup {
     r: [F4; 3],
     e: [EdgeTerms; 3],
     h: F4,
+    huge: Huge4,
 }
 
 /// [`Setup`], the cross products exact where a coordinate exceeds `far` (that of `edge_lanes`).
@@ -154,30 +167,30 @@ fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
         ux[2] * ux[2] + uy[2] * uy[2],
     ];
     let r = [ra2[0].sqrt(), ra2[1].sqrt(), ra2[2].sqrt()];
-    let far_at = F4::splat(far);
-    let mut far = zero.simd_ne(zero);
-    for c in ux.iter().chain(&uy) {
-        far |= c.abs().simd_gt(far_at);
-    }
-    let far = far.to_bitmask();
-    // Huge triangles: the cross products from the input coordinates (as the per-pair path).
-    let huge_at = F4::splat(super::FAR_VERTEX);
-    let mut huge = zero.simd_ne(zero);
-    for c in ux.iter().chain(&uy) {
-        huge |= c.abs().simd_gt(huge_at);
-    }
-    let huge = huge.to_bitmask();
-    let exact = if huge != 0 {
-        let c: [[Real; 3]; 4] = std::array::from_fn(|l| {
-            if huge >> l & 1 != 0 {
-                super::vertex_crosses(pairs[l].0, pairs[l].1, pairs[l].2).0
+    // The largest coordinate decides the exact cross products (`far`) and, for huge
+    // triangles, those from the input coordinates (as the per-pair path).
+    let size = ux.iter().chain(&uy).fold(zero, |m, c| m.fast_max(c.abs()));
+    let far = size.simd_gt(F4::splat(far)).to_bitmask();
+    let mask = size.simd_gt(F4::splat(super::FAR_VERTEX)).to_bitmask();
+    let huge = if mask != 0 {
+        let c: [([Real; 3], Real); 4] = std::array::from_fn(|l| {
+            if mask >> l & 1 != 0 {
+                super::vertex_crosses(pairs[l].0, pairs[l].1, pairs[l].2)
             } else {
-                [0.0; 3]
+                ([0.0; 3], 0.0)
             }
         });
-        [0, 1, 2].map(|k| F4::new([c[0][k], c[1][k], c[2][k], c[3][k]]))
+        Huge4 {
+            mask,
+            cr: [0, 1, 2].map(|k| F4::new([c[0].0[k], c[1].0[k], c[2].0[k], c[3].0[k]])),
+            area2: F4::new([c[0].1, c[1].1, c[2].1, c[3].1]),
+        }
     } else {
-        [zero; 3]
+        Huge4 {
+            mask,
+            cr: [zero; 3],
+            area2: zero,
+        }
     };
     let e = [
         edge_terms(
@@ -185,21 +198,21 @@ fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
             ra2[0],
             ra2[1],
             far,
-            (huge, exact[0]),
+            (huge.mask, huge.cr[0]),
         ),
         edge_terms(
             [ux[1], uy[1], wx[1], wy[1], ux[2], uy[2]],
             ra2[1],
             ra2[2],
             far,
-            (huge, exact[1]),
+            (huge.mask, huge.cr[1]),
         ),
         edge_terms(
             [ux[2], uy[2], wx[2], wy[2], ux[0], uy[0]],
             ra2[2],
             ra2[0],
             far,
-            (huge, exact[2]),
+            (huge.mask, huge.cr[2]),
         ),
     ];
     let mut cross_in = zero.simd_eq(zero);
@@ -222,6 +235,7 @@ fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
         r,
         e,
         h,
+        huge,
     }
 }
 
@@ -393,6 +407,7 @@ pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
         u: [[g.ux[0], g.uy[0]], [g.ux[1], g.uy[1]], [g.ux[2], g.uy[2]]],
         w: [[g.wx[0], g.wy[0]], [g.wx[1], g.wy[1]], [g.wx[2], g.wy[2]]],
         h: g.h,
+        huge: g.huge,
     };
     let mut fall = outer.fall;
     if !whole && (outer.live & g.ok & !g.beyond).any() {
@@ -518,13 +533,7 @@ impl Lanes {
     /// with the whole disc's primitives (`M0 = 1`, `G1 = G1_DISC I`) in the lanes of
     /// [`Status::Disc`].
     #[inline(always)]
-    /// The barycentric set of each lane's pair (`pairs`, for the huge triangles'
-    /// coordinates, [`super::vertex_crosses`]).
-    pub(crate) fn barycentric(
-        &self,
-        g1_disc: Real,
-        pairs: &[PairRef; 4],
-    ) -> [TriangleIntegrals; 4] {
+    pub(crate) fn barycentric(&self, g1_disc: Real) -> [TriangleIntegrals; 4] {
         let zero = F4::splat(0.0);
         let disc = F4::new(
             self.status
@@ -544,22 +553,20 @@ impl Lanes {
         let ih = F4::splat(1.0) / self.h;
         let area2 = w[0][0] * -w[2][1] - w[0][1] * -w[2][0];
         let mut cr = [0, 1, 2].map(|j| u[j][0] * w[j][1] - u[j][1] * w[j][0]);
-        let huge_at = F4::splat(super::FAR_VERTEX);
-        let mut huge = zero.simd_ne(zero);
-        for c in u.iter().flatten() {
-            huge |= c.abs().simd_gt(huge_at);
-        }
-        let huge = huge.to_bitmask();
-        let area2 = if huge != 0 {
-            let (mut a, mut c) = (area2.to_array(), cr.map(F4::to_array));
-            for l in 0..4 {
-                if huge >> l & 1 != 0 {
-                    let (cl, al) = super::vertex_crosses(pairs[l].0, pairs[l].1, pairs[l].2);
-                    (c[0][l], c[1][l], c[2][l], a[l]) = (cl[0], cl[1], cl[2], al);
+        let area2 = if self.huge.mask != 0 {
+            // (Huge triangles: the setup's crosses from the input coordinates.)
+            let m = F4::new(std::array::from_fn(|l| {
+                if self.huge.mask >> l & 1 != 0 {
+                    1.0
+                } else {
+                    0.0
                 }
+            }))
+            .simd_eq(F4::splat(1.0));
+            for (c, h) in cr.iter_mut().zip(&self.huge.cr) {
+                *c = m.select(*h, *c);
             }
-            cr = c.map(F4::new);
-            F4::new(a)
+            m.select(self.huge.area2, area2)
         } else {
             area2
         };
