@@ -8,7 +8,7 @@
 use crate::dd::DD;
 use crate::edge::{self, Primitives, Terms, V2};
 use crate::error::IntegralError;
-use crate::fast::{self, Fast};
+use crate::fast::{self, Status};
 use crate::frame::{normalize, Normalized};
 use crate::geometry::{classify, Situation, Triangle};
 use crate::kernel::Kernel;
@@ -98,10 +98,11 @@ fn value_with_full<K: Kernel>(
     precision: Precision,
 ) -> Result<Real, IntegralError> {
     if precision == Precision::Fast {
-        match fast::fast_or_none::<K, { Terms::VALUE.bits() }>(tri, x, h) {
-            Some(Fast::Zero) => return Ok(0.0),
-            Some(Fast::Disc(..)) => return Ok(1.0),
-            Some(Fast::Edges(p, _)) if p.m0.is_finite() => return Ok(p.m0),
+        let f = fast::fast_or_none::<K, { Terms::VALUE.bits() }>(tri, x, h);
+        match f.status {
+            Status::Zero => return Ok(0.0),
+            Status::Disc => return Ok(1.0),
+            Status::Edges if f.p.m0.is_finite() => return Ok(f.p.m0),
             _ => {}
         }
     }
@@ -166,20 +167,22 @@ fn value_and_gradient_inner<K: Kernel>(
     precision: Precision,
 ) -> Result<ValueGradient, IntegralError> {
     if precision == Precision::Fast {
-        match fast::fast_or_none::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h) {
-            Some(Fast::Zero) => {
+        let f = fast::fast_or_none::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h);
+        let p = &f.p;
+        match f.status {
+            Status::Zero => {
                 return Ok(ValueGradient {
                     value: 0.0,
                     gradient: Vector::zeros(),
                 })
             }
-            Some(Fast::Disc(..)) => {
+            Status::Disc => {
                 return Ok(ValueGradient {
                     value: 1.0,
                     gradient: Vector::zeros(),
                 })
             }
-            Some(Fast::Edges(p, _)) if (p.m0 + p.g0[0] + p.g0[1]).is_finite() => {
+            Status::Edges if (p.m0 + p.g0[0] + p.g0[1]).is_finite() => {
                 return Ok(ValueGradient {
                     value: p.m0,
                     gradient: Vector::new(p.g0[0], p.g0[1]) / h,
@@ -251,16 +254,17 @@ fn integrate_with_full<K: Kernel>(
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
     if precision == Precision::Fast {
-        match fast::fast_or_none::<K, { Terms::ALL.bits() }>(tri, x, h) {
-            Some(Fast::Zero) => return Ok(TriangleIntegrals::zero()),
-            Some(Fast::Disc(c)) => {
+        let f = fast::fast_or_none::<K, { Terms::ALL.bits() }>(tri, x, h);
+        match f.status {
+            Status::Zero => return Ok(TriangleIntegrals::zero()),
+            Status::Disc => {
                 let p = Primitives::<f64>::full_support::<K>();
-                return Ok(barycentric_f64(&p, &c, h));
+                return Ok(barycentric_f64(&p, &f.corners, h));
             }
-            Some(Fast::Edges(p, c)) => {
+            Status::Edges => {
                 // (Never non-finite in the fast path's range; if it were, the general path
                 // decides.)
-                let r = barycentric_f64(&p, &c, h);
+                let r = barycentric_f64(&f.p, &f.corners, h);
                 if r.is_finite() {
                     return Ok(r);
                 }
@@ -340,7 +344,7 @@ fn barycentric_f64(p: &Primitives<Real>, c: &fast::Corners, h: Real) -> Triangle
     let ih = 1.0 / h;
     let (cr, area2) = c.huge.unwrap_or_else(|| {
         (
-            [0, 1, 2].map(|j| cross(u[j], w[j])),
+            [cross(u[0], w[0]), cross(u[1], w[1]), cross(u[2], w[2])],
             cross(w[0], [-w[2][0], -w[2][1]]),
         )
     });

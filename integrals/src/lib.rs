@@ -32,6 +32,7 @@ mod geometry;
 mod integrate;
 mod kernel;
 pub mod kernels;
+mod lane;
 mod many;
 pub mod math;
 pub mod mesh;

@@ -29,7 +29,8 @@
 use crate::edge::Terms;
 use crate::error::IntegralError;
 use crate::fast;
-use crate::fast::pairs::{self, PairRef, Status};
+use crate::fast::pairs::{self, PairRef};
+use crate::fast::Status;
 use crate::geometry::Triangle;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector, F4};

@@ -39,6 +39,7 @@
 //! exact zeros there too.
 
 use crate::geometry::Triangle;
+use crate::lane::Lane;
 use crate::math::{Point, Real, F4};
 
 /// The margin of the support-square rejects, far above the rounding of `(v − x)/h`.
@@ -52,50 +53,21 @@ pub(crate) const OUTSIDE_RANGE: Real = 65536.0;
 const H_RANGE: (Real, Real) = (1e-60, 1e60);
 
 /// `min` and `max` as one comparison each (`f64::min` and `max` also handle NaN, which costs
-/// instructions; callers decide NaN input first).
+/// instructions; callers decide NaN input first): [`Lane::fast_min`] on one `f64`.
 #[inline(always)]
 pub(crate) fn lo(a: Real, b: Real) -> Real {
-    if a < b {
-        a
-    } else {
-        b
-    }
+    a.fast_min(b)
 }
 
 /// See [`lo`].
 #[inline(always)]
 pub(crate) fn hi(a: Real, b: Real) -> Real {
-    if a > b {
-        a
-    } else {
-        b
-    }
+    a.fast_max(b)
 }
 
-/// The box of the points `(dx[i], dy[i])`: `[x_min, x_max, y_min, y_max]`.
+/// The box of the points `(dx[i], dy[i])`: `[x_min, x_max, y_min, y_max]`, lane by lane.
 #[inline(always)]
-fn bbox(dx: &[Real; 3], dy: &[Real; 3]) -> [Real; 4] {
-    [
-        lo(lo(dx[0], dx[1]), dx[2]),
-        hi(hi(dx[0], dx[1]), dx[2]),
-        lo(lo(dy[0], dy[1]), dy[2]),
-        hi(hi(dy[0], dy[1]), dy[2]),
-    ]
-}
-
-/// Whether the box of the points `(dx[i], dy[i])` lies beyond the square `[−m, m]²` (a side
-/// of it beyond one of the square's). Branch-free (which way a random triangle falls is not
-/// predictable), with `lo`/`hi` as plain comparisons: one instruction each, and they may drop
-/// a NaN, so callers decide NaN input first.
-#[inline(always)]
-pub(crate) fn box_beyond(dx: &[Real; 3], dy: &[Real; 3], m: Real) -> bool {
-    let [x0, x1, y0, y1] = bbox(dx, dy);
-    (x0 > m) | (x1 < -m) | (y0 > m) | (y1 < -m)
-}
-
-/// [`bbox`] lane by lane.
-#[inline(always)]
-fn bbox_lanes(dx: &[F4; 3], dy: &[F4; 3]) -> [F4; 4] {
+fn bbox<L: Lane>(dx: &[L; 3], dy: &[L; 3]) -> [L; 4] {
     [
         dx[0].fast_min(dx[1]).fast_min(dx[2]),
         dx[0].fast_max(dx[1]).fast_max(dx[2]),
@@ -104,10 +76,13 @@ fn bbox_lanes(dx: &[F4; 3], dy: &[F4; 3]) -> [F4; 4] {
     ]
 }
 
-/// [`box_beyond`] lane by lane (the same comparisons).
+/// Whether the box of the points `(dx[i], dy[i])` lies beyond the square `[−m, m]²` (a side
+/// of it beyond one of the square's), for one pair or four. Branch-free (which way a random
+/// triangle falls is not predictable), with `min`/`max` as plain comparisons: one instruction
+/// each, and they may drop a NaN, so callers decide NaN input first.
 #[inline(always)]
-pub(crate) fn box_beyond_lanes(dx: &[F4; 3], dy: &[F4; 3], m: F4) -> F4 {
-    let [x0, x1, y0, y1] = bbox_lanes(dx, dy);
+pub(crate) fn box_beyond<L: Lane>(dx: &[L; 3], dy: &[L; 3], m: L) -> L::Mask {
+    let [x0, x1, y0, y1] = bbox(dx, dy);
     x0.simd_gt(m) | x1.simd_lt(-m) | y0.simd_gt(m) | y1.simd_lt(-m)
 }
 
@@ -125,9 +100,9 @@ pub(crate) fn differences(tri: &Triangle, x: Point) -> ([Real; 3], [Real; 3]) {
 /// vertex or particle, or an overflowing difference or sum, makes the sum non-finite) and
 /// `0 < h < ∞`. Invalid input is never rejected, so that the entry points report it.
 #[inline(always)]
-fn valid(dx: &[Real; 3], dy: &[Real; 3], h: Real) -> bool {
-    let sum = (dx[0] + dx[1]) + (dx[2] + dy[0]) + (dy[1] + dy[2]);
-    sum.is_finite() & (h > 0.0) & (h < Real::INFINITY)
+pub(crate) fn valid<L: Lane>(dx: &[L; 3], dy: &[L; 3], h: L) -> L::Mask {
+    let sum = ((dx[0] + dx[1]) + (dx[2] + dy[0])) + (dy[1] + dy[2]);
+    sum.finite() & h.simd_gt(L::splat(0.0)) & h.simd_lt(L::splat(Real::INFINITY))
 }
 
 /// `64ε` (`ε = 2⁻⁵³`): the slope of the threshold `τ` (module docs, "Rounding").
@@ -166,12 +141,6 @@ pub(crate) struct Frames4 {
     pub h: F4,
 }
 
-/// Lanes whose values are finite (as `f64::is_finite`).
-#[inline(always)]
-pub(crate) fn finite4(v: F4) -> F4 {
-    v.abs().simd_lt(F4::splat(Real::INFINITY))
-}
-
 /// [`outside_support`] for four pairs, lane by lane, as a bit mask (bit `l` for lane `l`):
 /// the square's test, then (unless every lane is beyond its square) the exact test of the
 /// module docs, branch-free.
@@ -179,16 +148,15 @@ pub(crate) fn finite4(v: F4) -> F4 {
 pub(crate) fn outside_support4(f: &Frames4) -> u32 {
     let (dx, dy, h) = (&f.dx, &f.dy, f.h);
     let zero = F4::splat(0.0);
-    let sum = ((dx[0] + dx[1]) + (dx[2] + dy[0])) + (dy[1] + dy[2]);
-    let valid = finite4(sum) & h.simd_gt(zero) & h.simd_lt(F4::splat(Real::INFINITY));
-    let beyond = box_beyond_lanes(dx, dy, h * F4::splat(REJECT_MARGIN)) & valid;
-    let beyond_bits = beyond.to_bitmask() as u32;
+    let valid = valid(dx, dy, h);
+    let beyond = box_beyond(dx, dy, h * F4::splat(REJECT_MARGIN)) & valid;
+    let beyond_bits = beyond.to_bitmask();
     if beyond_bits == 0b1111 {
         return beyond_bits;
     }
-    // The box's corners (as `box_beyond_lanes` has them: the compiler shares them) give
+    // The box's corners (as `box_beyond` has them: the compiler shares them) give
     // the largest coordinate.
-    let [x0, x1, y0, y1] = bbox_lanes(dx, dy);
+    let [x0, x1, y0, y1] = bbox(dx, dy);
     let size = x1.fast_max(-x0).fast_max(y1.fast_max(-y0));
     let t = h * (h + F4::splat(TAU) * (h + F4::splat(2.0) * size));
     let mut ok = valid
@@ -208,7 +176,7 @@ pub(crate) fn outside_support4(f: &Frames4) -> u32 {
     let inside = c[0].fast_min(c[1]).fast_min(c[2]).simd_gt(zero)
         | c[0].fast_max(c[1]).fast_max(c[2]).simd_lt(zero);
     let outside = ok & !inside;
-    beyond_bits | outside.to_bitmask() as u32
+    beyond_bits | outside.to_bitmask()
 }
 
 #[cfg(test)]

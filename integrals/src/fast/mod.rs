@@ -33,7 +33,7 @@
 //! Absolute: the terms are `O(cₖ)` and the result is their sum, so the error is a small
 //! multiple of `ε Σₖ |cₖ|` ([`fast_error_scale`]; measured in `docs/speed-vs-error.md`). Triangles where absolute accuracy is not enough
 //! — small elements and slivers, whose answers are far below 1 — are handed back to the
-//! double-double path and its direct forms ([`fast_or_none`] returns `None`).
+//! double-double path and its direct forms ([`fast_or_none`] returns [`Status::Fallback`]).
 //!
 //! # References
 //! R. Winchenbach, A. Kolb, N. Thuerey, "Fully Analytic Higher-Order Boundary Integrals for
@@ -42,8 +42,9 @@
 use crate::edge::{Primitives, Terms, V2};
 use crate::geometry::{dist2_to_segment, Triangle};
 use crate::kernel::Kernel;
+use crate::lane::Lane;
 use crate::math::{Point, Real};
-use crate::reject::{differences, hi, lo, REJECT_MARGIN};
+use crate::reject::{hi, lo, REJECT_MARGIN};
 use crate::scalar::cross;
 use crate::{sliver, small_element};
 
@@ -64,29 +65,84 @@ pub(crate) use tables::in_lanes;
 
 use simd::F4;
 
-/// The outcome of the fast path for one (particle, triangle) pair (`None` from
-/// [`fast_or_none`]: the general path decides).
-///
-/// The reference; [`pairs::Status`] is its twin for four pairs in lanes (a tag per lane, the
-/// primitives in the lanes beside it), and `pairs::setup`, `pairs::part4` repeat
-/// [`fast_or_none`]'s checks and [`one_zone`]'s arithmetic lane by lane with selects. Two by
-/// design, not yet one: a form generic over `f64` and [`F4`] needs a trait for comparisons,
-/// masks and selects that neither type has, and the per-pair path returns early where the
-/// lanes select; `tests/tests/many_pairs.rs` holds the two equal, pair by pair.
-pub(crate) enum Fast {
-    /// Every integral is exactly zero (outside the support, or a degenerate triangle).
+/// How the fast path settled a pair: one on its own ([`Fast`]) or each of four in lanes
+/// ([`pairs::Lanes`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Status {
+    /// Every integral is exactly zero (the triangle beyond the support, a degenerate one, or
+    /// no chord with the particle outside).
     Zero,
     /// The triangle contains the whole support disc.
-    Disc(Corners),
-    /// The primitives (orientation applied), with the triangle (for the barycentric weights).
-    Edges(Primitives<Real>, Corners),
+    Disc,
+    /// The primitives hold the pair's integrals.
+    Edges,
+    /// The general path decides (the direct forms, or an error for invalid input).
+    Fallback,
+}
+
+impl Status {
+    /// The outcome of the checks, in their order, for one pair or for each of four alike:
+    /// the triangle's box beyond the support square (`beyond`): zero; input the fast path
+    /// does not take (`!ok`, [`frame`]): the general path; no chord inside the support
+    /// (`!live`): the whole disc where the particle is inside the triangle (`cross_in`),
+    /// nothing elsewhere; a small element, a sliver or a particle on an edge's line (`fall`):
+    /// the general path; else the chords' primitives.
+    #[inline(always)]
+    pub(crate) fn decide(beyond: bool, ok: bool, live: bool, cross_in: bool, fall: bool) -> Self {
+        if beyond {
+            Status::Zero
+        } else if !ok {
+            Status::Fallback
+        } else if !live {
+            if cross_in {
+                Status::Disc
+            } else {
+                Status::Zero
+            }
+        } else if fall {
+            Status::Fallback
+        } else {
+            Status::Edges
+        }
+    }
+}
+
+/// The fast path's outcome for one (particle, triangle) pair: its [`Status`], the triangle's
+/// corners (for the barycentric weights of [`Status::Disc`] and [`Status::Edges`]) and the
+/// primitives, orientation applied (meaningful for [`Status::Edges`]).
+pub(crate) struct Fast {
+    pub status: Status,
+    pub corners: Corners,
+    pub p: Primitives<Real>,
+}
+
+impl Fast {
+    /// An outcome without primitives.
+    #[inline(always)]
+    pub(crate) fn of(status: Status, corners: Corners) -> Self {
+        Fast {
+            status,
+            corners,
+            p: Primitives::zero(),
+        }
+    }
+
+    /// The primitives of the triangle's chords.
+    #[inline(always)]
+    pub(crate) fn edges(p: Primitives<Real>, corners: Corners) -> Self {
+        Fast {
+            status: Status::Edges,
+            corners,
+            p,
+        }
+    }
 }
 
 /// The triangle in the particle's frame, as the fast path sees it: vertices `u` and edge
 /// vectors `w` in normalised coordinates and, for a huge triangle ([`FAR_VERTEX`]), its
 /// [`vertex_crosses`] (computed once: the chords' lines and the barycentric coordinates both
 /// use them).
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 pub(crate) struct Corners {
     pub u: [V2<Real>; 3],
     pub w: [V2<Real>; 3],
@@ -125,84 +181,88 @@ pub(crate) fn vertex_crosses(tri: &Triangle, x: Point, h: Real) -> ([Real; 3], R
     (c.map(DD::to_f64), (c[0] + c[1] + c[2]).to_f64())
 }
 
-/// Whether a normalised coordinate exceeds [`FAR_VERTEX`].
-#[inline(always)]
-fn is_huge(u: &[V2<Real>; 3]) -> bool {
-    u.iter()
-        .flatten()
-        .fold(false, |f, c| f | (c.abs() > FAR_VERTEX))
-}
-
 /// Small elements and slivers: answers far below the absolute accuracy of the closed forms in
 /// `f64`; the general path has locally accurate direct forms for them (the tests are those of
 /// `small_element` and `sliver`, squared, with a margin). `l2_max` is the largest squared edge
 /// length, `r2_min` the squared distance from the particle to the triangle's edges, `area2` the
-/// doubled area. The reference for [`needs_direct_forms_lanes`].
+/// doubled area; for one pair or four.
 #[inline(always)]
-fn needs_direct_forms(l2_max: Real, r2_min: Real, area2: Real) -> bool {
+fn needs_direct_forms<L: Lane>(l2_max: L, r2_min: L, area2: L) -> L::Mask {
     let small = small_element::SMALL_ELEMENT;
     let thin = 2.0 * sliver::THIN;
-    l2_max <= small * small * r2_min || area2 * area2 <= thin * thin * l2_max * l2_max.min(1.0)
+    l2_max.simd_le(L::splat(small * small) * r2_min)
+        | (area2 * area2).simd_le(L::splat(thin * thin) * l2_max * l2_max.fast_min(L::splat(1.0)))
 }
 
-/// [`needs_direct_forms`] (the reference) lane by lane, the same arithmetic: a twin for the
-/// lanes, see [`Fast`] for why there are two.
+/// A triangle in its particle's frame with unit support, for one pair or four: vertices
+/// `u = (v − x)/h`, edge vectors `w = (vⱼ − vᵢ)/h`, their doubled signed area, the largest
+/// `|coordinate|` of `u`, and whether the fast path takes the input, the area aside (`valid`:
+/// `h` finite and at least 1e-150, every coordinate within [`crate::frame::U_LIMIT`], the
+/// edge vectors finite). A zero area is left to the general path's exact predicate.
+pub(crate) struct Frame<L: Lane> {
+    pub u: [V2<L>; 3],
+    pub w: [V2<L>; 3],
+    pub area2: L,
+    pub size: L,
+    pub valid: L::Mask,
+}
+
+/// The [`Frame`] of the triangle with vertices `v` seen from particle `x` with support `h`.
 #[inline(always)]
-fn needs_direct_forms_lanes(l2_max: F4, r2_min: F4, area2: F4) -> F4 {
-    let small = small_element::SMALL_ELEMENT;
-    let thin = 2.0 * sliver::THIN;
-    l2_max.simd_le(F4::splat(small * small) * r2_min)
-        | (area2 * area2).simd_le(F4::splat(thin * thin) * l2_max * l2_max.fast_min(F4::splat(1.0)))
+pub(crate) fn frame<L: Lane>(v: [V2<L>; 3], x: V2<L>, h: L) -> Frame<L> {
+    let inv = L::splat(1.0) / h;
+    let at = |p: V2<L>| [(p[0] - x[0]) * inv, (p[1] - x[1]) * inv];
+    let u = [at(v[0]), at(v[1]), at(v[2])];
+    let edge = |i: usize, j: usize| [(v[j][0] - v[i][0]) * inv, (v[j][1] - v[i][1]) * inv];
+    let w = [edge(0, 1), edge(1, 2), edge(2, 0)];
+    let limit = L::splat(crate::frame::U_LIMIT);
+    let mut valid = h.finite() & h.simd_ge(L::splat(1e-150));
+    let mut size = L::splat(0.0);
+    for p in &u {
+        for c in p {
+            valid &= c.abs().simd_le(limit);
+            size = size.fast_max(c.abs());
+        }
+    }
+    // An edge vector beyond the f64 range (vertices near ±f64::MAX on both sides): the sum
+    // of the components is then infinite or NaN.
+    let sum = ((w[0][0] + w[0][1]) + (w[1][0] + w[1][1])) + (w[2][0] + w[2][1]);
+    valid &= sum.finite();
+    let area2 = w[0][0] * -w[2][1] - w[0][1] * -w[2][0];
+    Frame {
+        u,
+        w,
+        area2,
+        size,
+        valid,
+    }
 }
 
-/// The fast path, or `None` when the pair needs the general path: invalid input (whose
-/// error the general path reports), coordinates beyond the range the fast path keeps
-/// finite, small elements and slivers (the double-double direct forms), or a kernel
-/// beyond [`MAX_POWER`].
+/// The fast path for one pair; [`Status::Fallback`] when the pair needs the general path:
+/// invalid input (whose error the general path reports), coordinates beyond the range the
+/// fast path keeps finite, small elements and slivers (the double-double direct forms), or a
+/// kernel beyond [`MAX_POWER`].
 #[inline]
-pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
-    tri: &Triangle,
-    x: Point,
-    h: Real,
-) -> Option<Fast> {
+pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Fast {
     if !<K as FastPlan>::SUPPORTED {
-        return None;
+        return Fast::of(Status::Fallback, Corners::default());
     }
     // (The entry points have run `reject::outside_support` already.)
     let v = &tri.vertices;
-    let (dx, dy) = differences(tri, x);
-    let inv = 1.0 / h;
-    let ux = dx.map(|c| c * inv);
-    let uy = dy.map(|c| c * inv);
-    let ok = ux
-        .iter()
-        .chain(&uy)
-        .fold(h.is_finite() & (h >= 1e-150), |ok, c| {
-            ok & (c.abs() <= crate::frame::U_LIMIT)
-        });
-    if !ok {
-        return None;
-    }
-    let u = [[ux[0], uy[0]], [ux[1], uy[1]], [ux[2], uy[2]]];
-    let edge = |i: usize, j: usize| [(v[j].x - v[i].x) * inv, (v[j].y - v[i].y) * inv];
-    let w = [edge(0, 1), edge(1, 2), edge(2, 0)];
-    // An edge vector beyond the f64 range (vertices near ±f64::MAX on both sides): the sum
-    // of the components is then infinite or NaN.
-    let sum = (w[0][0] + w[0][1]) + (w[1][0] + w[1][1]) + (w[2][0] + w[2][1]);
-    if !sum.is_finite() {
-        return None;
-    }
-    let area2 = w[0][0] * -w[2][1] - w[0][1] * -w[2][0];
-    if area2 == 0.0 {
+    let f = frame::<Real>(
+        [[v[0].x, v[0].y], [v[1].x, v[1].y], [v[2].x, v[2].y]],
+        [x.x, x.y],
+        h,
+    );
+    let (u, w, area2) = (f.u, f.w, f.area2);
+    if !f.valid || area2 == 0.0 {
         // Exactly collinear input has every integral zero; a rounded zero is left to the
         // general path's exact predicate.
-        return if tri.is_degenerate() {
-            Some(Fast::Zero)
-        } else {
-            None
-        };
+        let zero = f.valid && tri.is_degenerate();
+        let status = if zero { Status::Zero } else { Status::Fallback };
+        return Fast::of(status, Corners::default());
     }
-    let huge = is_huge(&u).then(|| vertex_crosses(tri, x, h));
+    let huge = (f.size > FAR_VERTEX).then(|| vertex_crosses(tri, x, h));
     let corners = Corners { u, w, huge };
     if <K as FastPlan>::ONE_ZONE {
         return one_zone::fast::<one_zone::Whole<K>, TM>(&corners, area2);
@@ -219,7 +279,7 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
         any | ((c < 0.0) & (c * c > l2 * (REJECT_MARGIN * REJECT_MARGIN)))
     });
     if beyond {
-        return Some(Fast::Zero);
+        return Fast::of(Status::Zero, corners);
     }
     // Squared distance from the particle to each edge (segment), and squared lengths.
     let r2_min = (0..3).fold(Real::INFINITY, |r, i| r.min(dist2_to_segment(u[i], w[i])));
@@ -229,18 +289,15 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(
     if r2_min >= 1.0 {
         // No edge reaches into the support: the disc is wholly inside or wholly outside.
         let inside = (0..3).all(|i| sigma * cross(u[i], u[(i + 1) % 3]) > 0.0);
-        return Some(if inside {
-            Fast::Disc(corners)
-        } else {
-            Fast::Zero
-        });
+        let status = if inside { Status::Disc } else { Status::Zero };
+        return Fast::of(status, corners);
     }
     if needs_direct_forms(l2_max, r2_min, area2) {
-        return None;
+        return Fast::of(Status::Fallback, corners);
     }
     // The triangle's own edges, integrating Φ.
     let p = edges3::<K, TM, false>(&u, &w);
-    Some(Fast::Edges(oriented(p, area2), corners))
+    Fast::edges(oriented(p, area2), corners)
 }
 
 /// The primitives of edges taken in the orientation of `area2`'s sign, for the triangle.

@@ -23,11 +23,12 @@
 //! from one recurrence on `ΔIₘ` (that of [`super::poly_f4`]), and one `atan2`-like angle per
 //! chord for `M0`; the per-edge Φ form needs eight and the constants of the outside zone.
 //!
-//! Random triangles cross the circle in every way, so everything is done in four lanes with
-//! selects, not branches: edge `i` in lane `i` (lane 3 is a dummy edge far away), from the
-//! clipping through the recurrence and the logs ([`super::simd::ln_ratio4`]) and angles
-//! ([`super::simd::atan2_4`]) to the rotation into the plane's frame. The chords' angles are
-//! summed with one scalar `atan2` of their complex product ([`angle_sum`]).
+//! Random triangles cross the circle in every way, so everything is done with selects, not
+//! branches: for one pair, edge `i` in lane `i` (lane 3 is a dummy edge far away) from the
+//! clipping through the recurrence and the logs ([`super::simd::ln_ratio4`]); then the
+//! chords' angles, summed with one `atan2` of their complex product ([`angle_sum`]), and
+//! the rotation into the plane's frame ([`assemble`]), both generic over
+//! [`crate::lane::Lane`] and shared with the pairs in lanes ([`super::pairs`]).
 //!
 //! # Piecewise kernels in parts
 //! A kernel continuous at its breakpoints `b₀ < … < b_{Z−1} = 1`, with polynomial `P_j` in
@@ -44,13 +45,14 @@
 //! Two-Dimensional SPH", §IV (edge reduction), eqs. 27–33, for `M0`; `M1`, `G0`, `G1` by the
 //! divergence theorem on `∇F`, `∇w` and `∇(u w)` (docs/design.md §1 definitions).
 
-use super::simd::atan2_4;
+use super::simd::angle_sum;
 use super::{
-    cross_exact, delta_log4, half_turn, hi, lo, mac, needs_direct_forms, oriented, recurrence,
-    Corners, Fast, FastPlan, BETA, F4, WIDTH,
+    cross_exact, delta_log4, hi, lo, mac, needs_direct_forms, oriented, recurrence, Corners, Fast,
+    FastPlan, Status, BETA, F4, WIDTH,
 };
 use crate::edge::{Primitives, Terms};
 use crate::kernel::Kernel;
+use crate::lane::Lane;
 use crate::math::Real;
 
 /// Whether the one-zone form applies to `K`: one zone inside the support, and `w`
@@ -291,15 +293,6 @@ pub(super) fn recurrence_sums<P: Piece, const TM: u8>(
     (d * m0, m1, w)
 }
 
-/// The sum of the four lanes in a fixed order, `(l₀ + l₁) + (l₂ + l₃)` (`wide`'s
-/// `reduce_add` adds them in another order with AVX), so that the per-pair path and the
-/// pairs in lanes ([`super::pairs`]) round alike.
-#[inline(always)]
-pub(super) fn lanes_sum(v: F4) -> Real {
-    let a = v.to_array();
-    (a[0] + a[1]) + (a[2] + a[3])
-}
-
 /// A chord (lane by lane): `d = (u × w)/|w|` from `cr = u × w`, `l2 = |w|²`, `il = 1/|w|`,
 /// the abscissae `s₀`, `s₁` clipped to `[a, b] = [s₀, s₁] ∩ [−t, t]`, `t = √(1 − d²)`, and
 /// the mask of the non-empty chords.
@@ -311,30 +304,6 @@ pub(super) fn chord(cr: F4, l2: F4, il: F4, s0: F4, s1: F4) -> (F4, F4, F4, F4) 
     let a = s0.fast_max(-t).fast_min(t);
     let b = s1.fast_max(-t).fast_min(t);
     (d, a, b, b.simd_gt(a))
-}
-
-/// `Σ atan2(yᵢ, xᵢ)` over lanes 0–2, each angle within (−π, π), with one `atan2`: the
-/// product of the complex numbers `xᵢ + i yᵢ` gives the sum modulo 2π, and the whole turns
-/// are counted as the product crosses the negative real axis (one factor crosses it at most
-/// once, in the direction of the sign of its `yᵢ`), as in [`super::Angles`]. `None` where
-/// the product is too small to keep its precision (the lanes' magnitudes are at most about
-/// 1: `|xᵢ + i yᵢ| = ρ_a ρ_b`).
-#[inline(always)]
-fn angle_sum(y: F4, x: F4) -> Option<Real> {
-    let (y, x) = (y.to_array(), x.to_array());
-    let (mut re, mut im) = (x[0], y[0]);
-    let mut turns = 0i32;
-    for l in 1..3 {
-        let (c, s) = (x[l], y[l]);
-        let (nre, nim) = (re * c - im * s, re * s + im * c);
-        turns += half_turn(s, im, nim);
-        (re, im) = (nre, nim);
-    }
-    if re.abs() + im.abs() >= 1e-280 {
-        Some(super::simd::atan2_1(im, re) + std::f64::consts::TAU * turns as Real)
-    } else {
-        None
-    }
 }
 
 /// The lanes of `v` shifted to the next edge's (lane `i` takes lane `i + 1` of edges 0–2;
@@ -349,13 +318,15 @@ fn next_vertex(v: F4, pad: Real) -> F4 {
 /// The fast path for part `P`: a kernel of one piece ([`applies`]) or one part of a
 /// piecewise kernel ([`fast_in_parts`], in its scaled coordinates), after
 /// [`super::fast_or_none`]'s input checks: vertices `u` and edge vectors `w` in normalised
-/// coordinates, `area2` their (non-zero) doubled signed area. `None` hands small elements and
-/// slivers to the general path ([`super::needs_direct_forms`]), as [`super::fast_or_none`]
-/// does, and a part's particle on an edge's line too.
+/// coordinates, `area2` their (non-zero) doubled signed area. Small elements and slivers go
+/// to the general path ([`super::needs_direct_forms`]), and so does a part's particle on an
+/// edge's line.
 #[inline(always)]
-pub(super) fn fast<P: Piece, const TM: u8>(c: &Corners, area2: Real) -> Option<Fast> {
-    let g = edge_lanes(c, area2, 2.0)?;
-    chords::<P, TM>(&g, c, area2, 1.0)
+pub(super) fn fast<P: Piece, const TM: u8>(c: &Corners, area2: Real) -> Fast {
+    match edge_lanes(c, area2, 2.0) {
+        Some(g) => chords::<P, TM>(&g, c, area2, 1.0),
+        None => Fast::of(Status::Fallback, *c),
+    }
 }
 
 /// A triangle's edges in lanes, at the support radius: what [`chords`] needs at any radius.
@@ -511,45 +482,33 @@ pub(super) fn edge_terms(
 }
 
 /// The chords of the edges `g` inside the circle of radius `b` (`ib = 1/b`), for part `P`
-/// (in its coordinates `u/b`: `area2` is theirs); `corners` as given to [`fast`].
+/// (in its coordinates `u/b`: `area2` is theirs); `corners` as given to [`fast`]. The checks
+/// and the assembly are those of the pairs in lanes ([`Status::decide`], [`assemble`]), on
+/// one pair.
 #[inline(always)]
-fn chords<P: Piece, const TM: u8>(
-    g: &EdgeLanes,
-    corners: &Corners,
-    area2: Real,
-    ib: Real,
-) -> Option<Fast> {
-    let terms = Terms::from_bits(TM);
+fn chords<P: Piece, const TM: u8>(g: &EdgeLanes, corners: &Corners, area2: Real, ib: Real) -> Fast {
     let (sigma, cross_in, l2, il) = (area2.signum(), g.cross_in, g.l2, g.il);
     // (Exact at the support radius, `ib = 1`.)
     let cr = g.cr * ib;
     let (s0, s1, r, rb, ra2) = (g.s0 * ib, g.s1 * ib, g.r * ib, g.rb * ib, g.ra2 * (ib * ib));
     let one = F4::splat(1.0);
     let (d, a, b, live) = chord(cr, l2, il, s0, s1);
-    if live.to_bitmask() & 7 == 0 {
-        // No edge reaches into the support: the disc is wholly inside or wholly outside.
-        return Some(if cross_in {
-            Fast::Disc(*corners)
-        } else {
-            Fast::Zero
-        });
-    }
-    // (The distance to the nearest vertex for that to the nearest edge: small elements are
-    // sent to the direct forms a little more often, never less.)
+    let live_any = live.to_bitmask() & 7 != 0;
     let (l2a, ra2a) = (l2.to_array(), ra2.to_array());
-    let r2_min = lo(lo(ra2a[0], ra2a[1]), ra2a[2]);
-    let l2_max = hi(hi(l2a[0], l2a[1]), l2a[2]) * (ib * ib);
-    if needs_direct_forms(l2_max, r2_min, area2) {
-        return None;
-    }
-    if (live & (cr * cr).simd_le(F4::splat(1e-280) * l2)).any() {
-        // The particle on an edge's line across the support: the Φ form.
-        if !P::WHOLE {
-            // (A part's coordinates are scaled: the general path.)
-            return None;
+    let direct = needs_direct_forms::<Real>(
+        hi(hi(l2a[0], l2a[1]), l2a[2]) * (ib * ib),
+        lo(lo(ra2a[0], ra2a[1]), ra2a[2]),
+        area2,
+    );
+    let on_line = (live & on_edge_line(cr, l2)).any();
+    match Status::decide(false, true, live_any, cross_in, direct | on_line) {
+        Status::Edges => {}
+        Status::Fallback if !direct && P::WHOLE => {
+            // The particle on an edge's line across the support: the Φ form.
+            let p = super::edges3::<P::K, TM, false>(&corners.u, &corners.w);
+            return Fast::edges(oriented(p, area2), *corners);
         }
-        let p = super::edges3::<P::K, TM, false>(&corners.u, &corners.w);
-        return Some(Fast::Edges(oriented(p, area2), *corners));
+        s => return Fast::of(s, *corners),
     }
     // ρ at the chords' ends: 1 where clipped (the vertex outside the support), the vertex's
     // own distance where not.
@@ -562,81 +521,175 @@ fn chords<P: Piece, const TM: u8>(
     // chord).
     let whole = ra2.simd_le(one).to_bitmask() & 7 == 7;
     let c = chord_sums::<P, TM>(live, d, a, ra, b, rb);
-    // M0: Ψ's constant `−F(1)` times the chords' angles, plus the winding number σ times the
-    // whole disc (`M0 = 1`), in the edges' orientation. For a triangle inside the support
-    // the angles are the whole turn `2πn` and `2π F(1) = 1`: the two cancel exactly, and are
-    // left out (so that small triangles around the particle keep their relative accuracy).
-    let mut m0 = lanes_sum(c.m0);
-    if !whole {
-        // The chords' angles `Δθ = arg(d² + a b + i d (b − a))` (each within (−π, π)).
-        let (y, x) = (d * (b - a), live.select(d * d + a * b, one));
-        let theta = angle_sum(y, x).unwrap_or_else(|| lanes_sum(atan2_4(y, x)));
-        m0 -= P::F1 * theta;
-        if cross_in {
-            // (2π F(1) = 1 for the whole kernel, exactly as declared.)
-            m0 += if P::WHOLE {
-                sigma
-            } else {
-                sigma * std::f64::consts::TAU * P::F1
-            };
-        }
+    let (y, x) = (d * (b - a), live.select(d * d + a * b, one));
+    let (m0, m1, w, f) = (
+        c.m0.to_array(),
+        c.m1.to_array(),
+        c.w.to_array(),
+        c.f.to_array(),
+    );
+    let (ex, ey, d, y, x) = (
+        g.ex.to_array(),
+        g.ey.to_array(),
+        d.to_array(),
+        y.to_array(),
+        x.to_array(),
+    );
+    let edge = |k: usize| ChordTerms {
+        m0: m0[k],
+        m1: m1[k],
+        w: w[k],
+        f: f[k],
+        ex: ex[k],
+        ey: ey[k],
+        d: d[k],
+        y: y[k],
+        x: x[k],
+    };
+    let terms = [edge(0), edge(1), edge(2)];
+    let p = assemble::<P, TM, Real>(&terms, whole, !whole, cross_in, sigma, area2 < 0.0);
+    Fast::edges(p, *corners)
+}
+
+/// Lanes whose chord's line passes (almost) through the particle: `(u × w)² ≤ 1e-280 |w|²`, where
+/// the chord's angle loses its precision ([`chords`] takes the `Φ` form there).
+#[inline(always)]
+pub(super) fn on_edge_line(cr: F4, l2: F4) -> F4 {
+    (cr * cr).simd_le(F4::splat(1e-280) * l2)
+}
+
+/// What the assembly of a part's primitives ([`assemble`]) needs of each of the three chords
+/// (one pair's edges, or edge `k` of four pairs in lanes): the recurrence's sums `m0`, `m1`,
+/// `w` and `ΔF` (`f`) of [`ChordSums`], the edge's direction `e`, its distance `d`, and the
+/// chord's `(y, x)` for its angle (`(d (b − a), d² + a b)`, `x = 1` where empty).
+#[derive(Clone, Copy)]
+pub(super) struct ChordTerms<L> {
+    pub m0: L,
+    pub m1: L,
+    pub w: L,
+    pub f: L,
+    pub ex: L,
+    pub ey: L,
+    pub d: L,
+    pub y: L,
+    pub x: L,
+}
+
+/// `(t₀ + t₁) + t₂` of the three chords' terms `t`: the edges in order.
+#[inline(always)]
+fn sum3<L: Lane>(c: &[ChordTerms<L>; 3], t: impl Fn(&ChordTerms<L>) -> L) -> L {
+    (t(&c[0]) + t(&c[1])) + t(&c[2])
+}
+
+/// A part's primitives from its three chords, orientation applied (`neg`: the triangle
+/// clockwise), for one pair or four: `M0` with the angle terms (`−F(1) Θ`, plus the part's
+/// disc `2π F(1)` times the winding number `σ` where the particle is inside, `cross_in`) unless
+/// the triangle lies inside the part's disc (`whole`; `angles` false where no pair needs
+/// them); `M1`, `G0`, `G1` into the plane's frame (module docs).
+#[inline(always)]
+pub(super) fn assemble<P: Piece, const TM: u8, L: Lane>(
+    c: &[ChordTerms<L>; 3],
+    whole: L::Mask,
+    angles: bool,
+    cross_in: L::Mask,
+    sigma: L,
+    neg: L::Mask,
+) -> Primitives<L> {
+    let terms = Terms::from_bits(TM);
+    let zero = L::splat(0.0);
+    let mut m0 = sum3(c, |e| e.m0);
+    if angles {
+        // M0: Ψ's constant `−F(1)` times the chords' angles, plus the winding number σ times
+        // the part's disc, in the edges' orientation. For a triangle inside the support the
+        // angles are the whole turn `2πn` and `2π F(1) = 1`: the two cancel exactly, and are
+        // left out (so that small triangles around the particle keep their relative
+        // accuracy).
+        let theta = angle_sum([(c[0].y, c[0].x), (c[1].y, c[1].x), (c[2].y, c[2].x)]);
+        let f1 = P::F1;
+        // (2π F(1) = 1 for the whole kernel, exactly as declared.)
+        let disc = if P::WHOLE {
+            sigma
+        } else {
+            sigma * L::splat(std::f64::consts::TAU * f1)
+        };
+        let open = m0 - L::splat(f1) * theta;
+        let open = L::select(cross_in, open + disc, open);
+        m0 = L::select(whole, m0, open);
     }
+    let flip = |v: L| L::select(neg, -v, v);
     let mut out = Primitives {
-        m0,
-        ..Primitives::zero()
+        m0: flip(m0),
+        m1: [zero; 2],
+        g0: [zero; 2],
+        g1: [zero; 3],
     };
     // Into the plane's frame: e = w/|w|, ν = (e_y, −e_x).
-    let (ex, ey) = (g.ex, g.ey);
     if terms.m1 {
-        out.m1 = [lanes_sum(ey * c.m1), -lanes_sum(ex * c.m1)];
+        out.m1 = [
+            flip(sum3(c, |e| e.ey * e.m1)),
+            flip(-sum3(c, |e| e.ex * e.m1)),
+        ];
     }
     if terms.g0 {
-        out.g0 = [-lanes_sum(ey * c.w), lanes_sum(ex * c.w)];
+        out.g0 = [
+            flip(-sum3(c, |e| e.ey * e.w)),
+            flip(sum3(c, |e| e.ex * e.w)),
+        ];
     }
     if terms.g1 {
         // −Σ (d A ν⊗ν + ΔF e⊗ν) + M0 I, with e⊗ν symmetrised (the sum is symmetric), by the
         // double angle of ν = (e_y, −e_x): ν⊗ν = (I − C)/2 and (e⊗ν + ν⊗e)/2 = S/2 with
         // C = [c₂, s₂; s₂, −c₂], c₂ = e_x² − e_y², s₂ = 2 e_x e_y.
-        let da = d * c.w;
-        let (c2, s2) = (ex * ex - ey * ey, (ex + ex) * ey);
-        let p = lanes_sum(0.5 * da);
-        let q = lanes_sum(0.5 * (c.f * s2 - da * c2));
-        let r = lanes_sum(0.5 * (da * s2 + c.f * c2));
-        out.g1 = [out.m0 - (p + q), r, out.m0 - (p - q)];
+        let half = L::splat(0.5);
+        let double = |e: &ChordTerms<L>| (e.ex * e.ex - e.ey * e.ey, (e.ex + e.ex) * e.ey);
+        let p = sum3(c, |e| half * (e.d * e.w));
+        let q = sum3(c, |e| {
+            let (c2, s2) = double(e);
+            half * (e.f * s2 - (e.d * e.w) * c2)
+        });
+        let r = sum3(c, |e| {
+            let (c2, s2) = double(e);
+            half * ((e.d * e.w) * s2 + e.f * c2)
+        });
+        out.g1 = [flip(m0 - (p + q)), flip(r), flip(m0 - (p - q))];
     }
-    Some(Fast::Edges(oriented(out, area2), *corners))
+    out
 }
 
 /// The fast path for a piecewise kernel as the sum of its one-zone parts ([`Part`],
 /// [`applies_in_parts`]): the edges' lanes once ([`edge_lanes`]), part `j`'s chords by
-/// [`chords`] in the coordinates scaled by `1/b_j` (the lanes scaled, not recomputed), its
-/// primitives scaled back (`M0`, `G1` unchanged, `M1` by `b_j`, `G0` by `1/b_j`). The outer part
-/// decides the triangles that miss the support or hold all of it.
+/// [`chords`] in the coordinates scaled by `1/b_j` (the lanes scaled, not recomputed), added
+/// by [`add_part`]. The outer part decides the triangles that miss the support or hold all
+/// of it.
 #[inline(always)]
-pub(super) fn fast_in_parts<K: Kernel, const TM: u8>(c: &Corners, area2: Real) -> Option<Fast> {
+pub(super) fn fast_in_parts<K: Kernel, const TM: u8>(c: &Corners, area2: Real) -> Fast {
     let n = K::BREAKPOINTS.len();
     let mut sum = Primitives::zero();
     // The edges once (the cross products exact from the inner radius's `2b`); the outer part
     // first (j = n − 1, b = 1: no scaling).
-    let g = edge_lanes(c, area2, 2.0 * K::BREAKPOINTS[0])?;
-    let outer = if n == 3 {
-        part::<Part<K, 2>, TM>(&g, c, area2, 1.0, &mut sum)?
-    } else {
-        part::<Part<K, 1>, TM>(&g, c, area2, 1.0, &mut sum)?
+    let Some(g) = edge_lanes(c, area2, 2.0 * K::BREAKPOINTS[0]) else {
+        return Fast::of(Status::Fallback, *c);
     };
-    match outer {
-        Fast::Zero => return Some(Fast::Zero),
-        Fast::Disc(..) => return Some(Fast::Disc(*c)),
-        Fast::Edges(..) => {}
+    let outer = if n == 3 {
+        part::<Part<K, 2>, TM>(&g, c, area2, 1.0, &mut sum)
+    } else {
+        part::<Part<K, 1>, TM>(&g, c, area2, 1.0, &mut sum)
+    };
+    if outer != Status::Edges {
+        return Fast::of(outer, *c);
     }
-    part::<Part<K, 0>, TM>(&g, c, area2, K::BREAKPOINTS[0], &mut sum)?;
-    if n == 3 {
-        part::<Part<K, 1>, TM>(&g, c, area2, K::BREAKPOINTS[1], &mut sum)?;
+    if part::<Part<K, 0>, TM>(&g, c, area2, K::BREAKPOINTS[0], &mut sum) == Status::Fallback {
+        return Fast::of(Status::Fallback, *c);
     }
-    Some(Fast::Edges(sum, *c))
+    if n == 3
+        && part::<Part<K, 1>, TM>(&g, c, area2, K::BREAKPOINTS[1], &mut sum) == Status::Fallback
+    {
+        return Fast::of(Status::Fallback, *c);
+    }
+    Fast::edges(sum, *c)
 }
 
-/// Adds part `P` at radius `b` to `sum` (the orientation applied); its [`Fast`] tells how the
+/// Adds part `P` at radius `b` to `sum` ([`add_part`]); its [`Status`] tells how the
 /// triangle meets the part's disc.
 #[inline(always)]
 fn part<P: Piece, const TM: u8>(
@@ -645,89 +698,46 @@ fn part<P: Piece, const TM: u8>(
     area2: Real,
     b: Real,
     sum: &mut Primitives<Real>,
-) -> Option<Fast> {
+) -> Status {
     let ib = 1.0 / b;
-    let out = chords::<P, TM>(g, corners, area2 * ib * ib, ib)?;
-    match &out {
-        Fast::Zero => {}
-        Fast::Disc(..) => {
-            // The whole disc of the part: M0 = 2π F_Q(1), G1 = M0 I (Q(1) = 0).
-            let m0 = std::f64::consts::TAU * P::F1;
-            sum.m0 += m0;
-            sum.g1[0] += m0;
-            sum.g1[2] += m0;
-        }
-        Fast::Edges(p, ..) => {
-            sum.m0 += p.m0;
-            for c in 0..2 {
-                sum.m1[c] += b * p.m1[c];
-                sum.g0[c] += ib * p.g0[c];
-            }
-            for c in 0..3 {
-                sum.g1[c] += p.g1[c];
-            }
-        }
+    let out = chords::<P, TM>(g, corners, area2 * ib * ib, ib);
+    let (live, inside) = (out.status == Status::Edges, out.status == Status::Disc);
+    add_part(sum, &out.p, b, P::F1, live, inside);
+    out.status
+}
+
+/// Adds a part's primitives `p` at radius `b` to `sum`, for one pair or four: scaled back
+/// where the part has chords (`live`: `M0`, `G1` unchanged, `M1` by `b`, `G0` by `1/b`), its
+/// whole disc where the particle is inside the triangle and the part has no chord (`inside`:
+/// `M0 = 2π F_Q(1)`, `G1 = M0 I` since `Q(1) = 0`), nothing elsewhere.
+#[inline(always)]
+pub(super) fn add_part<L: Lane>(
+    sum: &mut Primitives<L>,
+    p: &Primitives<L>,
+    b: Real,
+    f1: Real,
+    live: L::Mask,
+    inside: L::Mask,
+) {
+    let (zero, sb, sib) = (L::splat(0.0), L::splat(b), L::splat(1.0 / b));
+    let m0 = L::splat(std::f64::consts::TAU * f1);
+    let add = |acc: &mut L, v: L, disc: L| {
+        let with = L::select(live, *acc + v, *acc + disc);
+        *acc = L::select(live | inside, with, *acc);
+    };
+    add(&mut sum.m0, p.m0, m0);
+    for c in 0..2 {
+        add(&mut sum.m1[c], sb * p.m1[c], zero);
+        add(&mut sum.g0[c], sib * p.g0[c], zero);
     }
-    Some(out)
+    add(&mut sum.g1[0], p.g1[0], m0);
+    add(&mut sum.g1[1], p.g1[1], zero);
+    add(&mut sum.g1[2], p.g1[2], m0);
 }
 
 #[cfg(test)]
 mod tests {
-    use super::F4;
     use crate::kernels::{Cubic, Poly6, Quintic, Wendland2, Wendland4, Wendland6};
-
-    /// One `atan2` of the product, with the half-turns counted, is the sum of the three
-    /// lanes' `atan2`s: angles of every size and sign (sums across ±π, ±2π), magnitudes down
-    /// to 1e-90, and zeros of both signs.
-    #[test]
-    fn angle_sum_is_the_sum_of_the_angles() {
-        let mut s = 3u64;
-        let mut next = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let (mut near_pi, mut wrapped) = (0, 0);
-        for i in 0..200_000 {
-            let mut y = [0.0; 4];
-            let mut x = [0.0; 4];
-            for l in 0..3 {
-                // Angles within (−π, π), biased towards ±π in a quarter of the cases.
-                let theta = if i % 4 == 0 {
-                    std::f64::consts::PI * (1.0 - 1e-3 * next()) * (next() - 0.5).signum()
-                } else {
-                    std::f64::consts::PI * (2.0 * next() - 1.0)
-                };
-                let m = if i % 7 == 0 {
-                    10f64.powf(-90.0 * next())
-                } else {
-                    next()
-                };
-                y[l] = m * theta.sin();
-                x[l] = m * theta.cos();
-            }
-            if i % 11 == 0 {
-                y[1] = if i % 2 == 0 { 0.0 } else { -0.0 };
-                x[1] = 0.5;
-            }
-            let want: f64 = (0..3).map(|l| y[l].atan2(x[l])).sum();
-            near_pi += usize::from(want.abs() > 2.5);
-            wrapped += usize::from(want.abs() > std::f64::consts::PI);
-            match super::angle_sum(F4::from(y), F4::from(x)) {
-                Some(got) => assert!(
-                    (got - want).abs() <= 1e-14,
-                    "lanes {y:?} {x:?}: {got} against {want}"
-                ),
-                // Only for products below the range kept.
-                None => {
-                    let m: f64 = (0..3).map(|l| y[l].hypot(x[l])).product();
-                    assert!(m < 1e-270, "declined at magnitude {m:e}");
-                }
-            }
-        }
-        assert!(near_pi > 10_000 && wrapped > 10_000, "{near_pi} {wrapped}");
-    }
 
     /// The kernels of one piece take this path; the B-splines (several zones) do not.
     #[test]

@@ -10,39 +10,28 @@
 //! useful, the scalar parts are lane arithmetic too, and the branches are selects: what a
 //! simulation's neighbour loop asks for ([`crate::integrate_many`] and friends).
 //!
-//! # The same numbers
-//! Every operation is the per-pair path's, in the same order, lane by lane (the sums over
-//! edges in [`super::one_zone::lanes_sum`]'s order, the angles' `atan2` the same Cephes
-//! arithmetic as [`super::simd::atan2_1`]): the results equal the per-pair entry points'
-//! (to the sign of a zero, from the dummy lane's `±0`). Pairs the fast path hands to the
-//! general path (invalid input, small elements, slivers, a particle on an edge's line) are
-//! marked [`Status::Fallback`] and left to the per-pair entry points.
+//! # The same numbers, from the same code
+//! The per-pair path and the lanes differ only in layout. The checks ([`super::frame`],
+//! [`super::needs_direct_forms`], [`crate::reject::box_beyond`], [`Status::decide`]), the
+//! chords' angles ([`super::simd::angle_sum`]), the assembly of a part's primitives
+//! ([`super::one_zone::assemble`]) and the sum of parts ([`super::one_zone::add_part`]) are
+//! each one function generic over [`crate::lane::Lane`], run on one `f64` there and on four
+//! lanes here; the chords' recurrence is one function over [`F4`] lanes, whatever they hold.
+//! So the results equal the per-pair entry points' (to the sign of a zero, from the dummy
+//! lane's `±0`). Pairs the fast path hands to the general path (invalid input, small
+//! elements, slivers, a particle on an edge's line) are marked [`Status::Fallback`] and left
+//! to the per-pair entry points.
 
 use super::one_zone::{
-    chord, edge_terms, recurrence_sums, vertex_f, EdgeTerms, Part, Piece, Whole,
+    add_part, assemble, chord, edge_terms, on_edge_line, recurrence_sums, vertex_f, ChordTerms,
+    EdgeTerms, Part, Piece, Whole,
 };
-use super::simd::atan2_4;
-use super::{needs_direct_forms_lanes, F4};
+use super::{frame, needs_direct_forms, Status, F4};
 use crate::edge::{barycentric, barycentric_coefficients, Primitives, Terms};
-use crate::frame::U_LIMIT;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
-use crate::reject::{box_beyond_lanes, REJECT_MARGIN};
+use crate::reject::{box_beyond, valid, REJECT_MARGIN};
 use crate::{Triangle, TriangleIntegrals};
-
-/// How the fast path settled one lane's pair: the lanes' twin of [`super::Fast`] (the
-/// reference; [`Status::Fallback`] is its `None`), see there for why there are two.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Status {
-    /// Every integral is exactly zero (the triangle beyond the support, or no chord).
-    Zero,
-    /// The triangle contains the whole support disc.
-    Disc,
-    /// The primitives of [`Lanes`] hold the pair's integrals.
-    Edges,
-    /// The per-pair entry point decides (the general path, or an error for invalid input).
-    Fallback,
-}
 
 /// One lane's pair: triangle, particle, support radius.
 pub(crate) type PairRef<'a> = (&'a Triangle, Point, Real);
@@ -78,22 +67,9 @@ fn gather(p: &[PairRef; 4], f: impl Fn(&PairRef) -> Real) -> F4 {
     F4::from([f(&p[0]), f(&p[1]), f(&p[2]), f(&p[3])])
 }
 
-/// Lanes whose values are finite (as `f64::is_finite`).
-#[inline(always)]
-fn finite(v: F4) -> F4 {
-    v.abs().simd_lt(F4::splat(Real::INFINITY))
-}
-
-/// `(a + b) + c`: the per-pair sum over the three edges (its fourth, dummy, lane is `±0`).
-#[inline(always)]
-fn sum3(v: [F4; 3]) -> F4 {
-    (v[0] + v[1]) + v[2]
-}
-
 /// The four pairs in the particles' frames, with [`crate::reject::outside_support`]'s and
 /// [`super::fast_or_none`]'s checks and the edges at the support radius
-/// ([`super::one_zone`]'s `edge_lanes`), lane by lane: a twin of those checks (they are the
-/// reference; see [`super::Fast`] for why there are two).
+/// ([`super::one_zone`]'s `edge_lanes`), lane by lane (the same generic checks).
 struct Setup {
     beyond: F4,
     ok: F4,
@@ -134,34 +110,14 @@ fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
     );
     let dx = [vx[0] - x, vx[1] - x, vx[2] - x];
     let dy = [vy[0] - y, vy[1] - y, vy[2] - y];
-    // The support square (`crate::reject::box_beyond`).
-    let sum = ((dx[0] + dx[1]) + (dx[2] + dy[0])) + (dy[1] + dy[2]);
-    let valid = finite(sum) & h.simd_gt(zero) & h.simd_lt(F4::splat(Real::INFINITY));
-    let beyond = box_beyond_lanes(&dx, &dy, h * REJECT_MARGIN) & valid;
-    // `fast_or_none`'s checks.
-    let inv = one / h;
-    let ux = [dx[0] * inv, dx[1] * inv, dx[2] * inv];
-    let uy = [dy[0] * inv, dy[1] * inv, dy[2] * inv];
-    let limit = F4::splat(U_LIMIT);
-    let mut ok = finite(h) & h.simd_ge(F4::splat(1e-150));
-    for c in ux.iter().chain(&uy) {
-        ok &= c.abs().simd_le(limit);
-    }
-    let wx = [
-        (vx[1] - vx[0]) * inv,
-        (vx[2] - vx[1]) * inv,
-        (vx[0] - vx[2]) * inv,
-    ];
-    let wy = [
-        (vy[1] - vy[0]) * inv,
-        (vy[2] - vy[1]) * inv,
-        (vy[0] - vy[2]) * inv,
-    ];
-    let wsum = ((wx[0] + wy[0]) + (wx[1] + wy[1])) + (wx[2] + wy[2]);
-    ok &= finite(wsum);
-    let area2 = wx[0] * -wy[2] - wy[0] * -wx[2];
-    // (A zero area: the per-pair path's exact predicate decides.)
-    ok &= area2.simd_ne(zero);
+    // The support square (`crate::reject::outside_support`'s first test).
+    let beyond = box_beyond(&dx, &dy, h * REJECT_MARGIN) & valid(&dx, &dy, h);
+    // `fast_or_none`'s frame and checks.
+    let f = frame::<F4>([[vx[0], vy[0]], [vx[1], vy[1]], [vx[2], vy[2]]], [x, y], h);
+    let (ux, uy) = (f.u.map(|p| p[0]), f.u.map(|p| p[1]));
+    let (wx, wy) = (f.w.map(|p| p[0]), f.w.map(|p| p[1]));
+    let area2 = f.area2;
+    let mut ok = f.valid & area2.simd_ne(zero);
     let sigma = area2.simd_lt(zero).select(F4::splat(-1.0), one);
     // `edge_lanes`, one edge at a time: |u|² and |u| once per vertex.
     let ra2 = [
@@ -172,7 +128,7 @@ fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
     let r = [ra2[0].sqrt(), ra2[1].sqrt(), ra2[2].sqrt()];
     // The largest coordinate decides the exact cross products (`far`) and, for huge
     // triangles, those from the input coordinates (as the per-pair path).
-    let size = ux.iter().chain(&uy).fold(zero, |m, c| m.fast_max(c.abs()));
+    let size = f.size;
     let far = size.simd_gt(F4::splat(far)).to_bitmask();
     let mask = size.simd_gt(F4::splat(super::FAR_VERTEX)).to_bitmask();
     let huge = if mask != 0 {
@@ -246,15 +202,11 @@ fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
 /// primitives (orientation applied), the lanes where a chord reaches into its disc, and those
 /// it hands to the general path (small elements, slivers, a particle on an edge's line).
 struct PartLanes {
-    m0: F4,
-    m1: [F4; 2],
-    g0: [F4; 2],
-    g1: [F4; 3],
+    p: Primitives<F4>,
     live: F4,
     fall: F4,
-    /// The radius `b`, `1/b`, and `F_Q(1)` (the part's disc is `2π F_Q(1)`).
+    /// The radius `b` and `F_Q(1)` (the part's disc is `2π F_Q(1)`).
     b: Real,
-    ib: Real,
     f1: Real,
 }
 
@@ -280,21 +232,20 @@ fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
     let live = ch[0].3 | ch[1].3 | ch[2].3;
     let r2_min = ra2[0].fast_min(ra2[1]).fast_min(ra2[2]);
     let l2_max = g.e[0].l2.fast_max(g.e[1].l2).fast_max(g.e[2].l2) * F4::splat(ib2);
-    let tiny = F4::splat(1e-280);
-    let mut fall = needs_direct_forms_lanes(l2_max, r2_min, area2);
+    let mut fall = needs_direct_forms(l2_max, r2_min, area2);
     for (e, c) in g.e.iter().zip(&ch) {
-        let cr = e.cr * ib;
-        fall |= c.3 & (cr * cr).simd_le(tiny * e.l2);
+        fall |= c.3 & on_edge_line(e.cr * ib, e.l2);
     }
     let mut out = PartLanes {
-        m0: zero,
-        m1: [zero; 2],
-        g0: [zero; 2],
-        g1: [zero; 3],
+        p: Primitives {
+            m0: zero,
+            m1: [zero; 2],
+            g0: [zero; 2],
+            g1: [zero; 3],
+        },
         live,
         fall,
         b,
-        ib,
         f1: P::F1,
     };
     if !live.any() {
@@ -310,77 +261,28 @@ fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
     } else {
         [zero; 3]
     };
-    // Sums over the edges in the per-pair path's order: M0's polynomial part, M1 (along ν:
-    // `e_y`, `−e_x`), G0, G1's `p`, `q`, `r`; the chords' complex product and half-turns, and
-    // each chord's `(y, x)`.
-    let (mut m0, mut m1x, mut m1y, mut g0x, mut g0y) = (zero, zero, zero, zero, zero);
-    let (mut gp, mut gq, mut gr) = (zero, zero, zero);
-    let (mut re, mut im, mut turns) = (zero, zero, zero);
-    let mut yx = [(zero, zero); 3];
-    for k in 0..3 {
+    // Edge `k` of the four pairs: its chord's sums and angle, for the assembly.
+    let c: [ChordTerms<F4>; 3] = std::array::from_fn(|k| {
         let n = (k + 1) % 3;
         let e = &g.e[k];
-        let c = ch[k];
-        let (d, a, b, lv) = c;
-        let (sm0, sm1, sw) = recurrence_sums::<P, TM>(lv, d, a, ra[k], b, ra[n]);
-        let add = |acc: F4, v: F4| if k == 0 { v } else { acc + v };
-        m0 = add(m0, sm0);
-        if terms.m1 {
-            m1x = add(m1x, e.ey * sm1);
-            m1y = add(m1y, e.ex * sm1);
+        let (d, a, b, lv) = ch[k];
+        let (m0, m1, w) = recurrence_sums::<P, TM>(lv, d, a, ra[k], b, ra[n]);
+        ChordTerms {
+            m0,
+            m1,
+            w,
+            f: if terms.g1 { lv & (fv[n] - fv[k]) } else { zero },
+            ex: e.ex,
+            ey: e.ey,
+            d,
+            y: d * (b - a),
+            x: lv.select(d * d + a * b, one),
         }
-        if terms.g0 {
-            g0x = add(g0x, e.ey * sw);
-            g0y = add(g0y, e.ex * sw);
-        }
-        if terms.g1 {
-            let f = lv & (fv[n] - fv[k]);
-            let da = d * sw;
-            let (ex, ey) = (e.ex, e.ey);
-            let (c2, s2) = (ex * ex - ey * ey, (ex + ex) * ey);
-            gp = add(gp, 0.5 * da);
-            gq = add(gq, 0.5 * (f * s2 - da * c2));
-            gr = add(gr, 0.5 * (da * s2 + f * c2));
-        }
-        // The chords' angles: `angle_sum`'s product, lane by lane.
-        let (y, x) = chord_yx(c);
-        yx[k] = (y, x);
-        if k == 0 {
-            (re, im) = (x, y);
-        } else {
-            let (nre, nim) = (re * x - im * y, re * y + im * x);
-            // `half_turn` lane by lane, from the sign bits of `im` and `nim`.
-            let (was, is) = (negative(im), negative(nim));
-            let plus = y.simd_gt(zero) & is & !was;
-            let minus = y.simd_lt(zero) & was & !is;
-            turns = (turns + (plus & one)) - (minus & one);
-            (re, im) = (nre, nim);
-        }
-    }
+    });
     let whole = ra2[0].simd_le(one) & ra2[1].simd_le(one) & ra2[2].simd_le(one);
-    // M0: as `chords` does it (the part's disc `2π F(1)`, exactly 1 for a whole kernel).
-    if (!whole & live).any() {
-        let theta = angle_of(re, im, turns, &yx);
-        let f1 = P::F1;
-        let disc = if P::WHOLE {
-            g.sigma
-        } else {
-            g.sigma * (std::f64::consts::TAU * f1)
-        };
-        let open = m0 - f1 * theta;
-        let open = g.cross_in.select(open + disc, open);
-        m0 = whole.select(m0, open);
-    }
-    // `oriented` (by the scaled area's sign: the same).
-    let neg = area2.simd_lt(zero);
-    out.m0 = flip(neg, m0);
-    out.m1 = [flip(neg, m1x), flip(neg, -m1y)];
-    out.g0 = [flip(neg, -g0x), flip(neg, g0y)];
-    out.g1 = [
-        flip(neg, m0 - (gp + gq)),
-        flip(neg, gr),
-        flip(neg, m0 - (gp - gq)),
-    ];
+    // (`oriented` by the scaled area's sign: the same.)
+    let angles = (!whole & live).any();
+    out.p = assemble::<P, TM, F4>(&c, whole, angles, g.cross_in, g.sigma, area2.simd_lt(zero));
     out
 }
 
@@ -390,7 +292,6 @@ fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
 /// `TM`.
 #[inline(always)]
 pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
-    let zero = F4::splat(0.0);
     let n = K::BREAKPOINTS.len();
     let whole = <K as super::FastPlan>::ONE_ZONE;
     let g = setup(pairs, if whole { 2.0 } else { 2.0 * K::BREAKPOINTS[0] });
@@ -401,53 +302,27 @@ pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
     } else {
         part4::<Part<K, 1>, TM>(&g, 1.0)
     };
-    let mut out = Lanes {
-        status: [Status::Fallback; 4],
-        m0: outer.m0,
-        m1: outer.m1,
-        g0: outer.g0,
-        g1: outer.g1,
-        u: [[g.ux[0], g.uy[0]], [g.ux[1], g.uy[1]], [g.ux[2], g.uy[2]]],
-        w: [[g.wx[0], g.wy[0]], [g.wx[1], g.wy[1]], [g.wx[2], g.wy[2]]],
-        h: g.h,
-        huge: g.huge,
-    };
+    let mut p = outer.p;
     let mut fall = outer.fall;
     if !whole && (outer.live & g.ok & !g.beyond).any() {
-        // `fast_in_parts`: the sum from zero, the outer part (`b = 1`), then the inner ones
-        // scaled back (`M1` by `b`, `G0` by `1/b`); a part without chords adds its disc where
-        // the particle is inside, nothing elsewhere.
-        let mut sum = [zero; 8];
-        let mut add = |p: &PartLanes| {
-            let (b, ib) = (p.b, p.ib);
-            let v = [
-                p.m0,
-                F4::splat(b) * p.m1[0],
-                F4::splat(b) * p.m1[1],
-                F4::splat(ib) * p.g0[0],
-                F4::splat(ib) * p.g0[1],
-                p.g1[0],
-                p.g1[1],
-                p.g1[2],
-            ];
-            let m0 = F4::splat(std::f64::consts::TAU * p.f1);
-            let disc = [m0, zero, zero, zero, zero, m0, zero, m0];
-            let inside = !p.live & g.cross_in;
-            for c in 0..8 {
-                let with = p.live.select(sum[c] + v[c], sum[c] + disc[c]);
-                sum[c] = (p.live | inside).select(with, sum[c]);
-            }
-            fall |= p.live & p.fall;
+        // `fast_in_parts`: the sum from zero, the outer part (`b = 1`), then the inner ones.
+        let zero = F4::splat(0.0);
+        let mut sum = Primitives {
+            m0: zero,
+            m1: [zero; 2],
+            g0: [zero; 2],
+            g1: [zero; 3],
+        };
+        let mut add = |q: &PartLanes| {
+            add_part(&mut sum, &q.p, q.b, q.f1, q.live, !q.live & g.cross_in);
+            fall |= q.live & q.fall;
         };
         add(&outer);
         add(&part4::<Part<K, 0>, TM>(&g, K::BREAKPOINTS[0]));
         if n == 3 {
             add(&part4::<Part<K, 1>, TM>(&g, K::BREAKPOINTS[1]));
         }
-        out.m0 = sum[0];
-        out.m1 = [sum[1], sum[2]];
-        out.g0 = [sum[3], sum[4]];
-        out.g1 = [sum[5], sum[6], sum[7]];
+        p = sum;
     }
     // The outcome, in the per-pair path's order.
     let (beyond, ok, live, cross_in, fall) = (
@@ -457,62 +332,25 @@ pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
         g.cross_in.to_bitmask(),
         fall.to_bitmask(),
     );
-    for (l, st) in out.status.iter_mut().enumerate() {
-        let on = |m: u32| m >> l & 1 != 0;
-        *st = if on(beyond) {
-            Status::Zero
-        } else if !on(ok) {
-            Status::Fallback
-        } else if !on(live) {
-            if on(cross_in) {
-                Status::Disc
-            } else {
-                Status::Zero
-            }
-        } else if on(fall) {
-            Status::Fallback
-        } else {
-            Status::Edges
-        };
-    }
-    out
-}
-
-/// The lanes whose sign bit is set (`−0` included), as a mask: `copysign(1, v) < 0`.
-#[inline(always)]
-fn negative(v: F4) -> F4 {
-    ((v & F4::splat(-0.0)) | F4::splat(1.0)).simd_lt(F4::splat(0.0))
-}
-
-/// `−v` in the lanes of `neg`.
-#[inline(always)]
-fn flip(neg: F4, v: F4) -> F4 {
-    neg.select(-v, v)
-}
-
-/// A chord's `(y, x)` for its angle: `(d (b − a), d² + a b)`, `x = 1` where empty.
-#[inline(always)]
-fn chord_yx((d, a, b, live): (F4, F4, F4, F4)) -> (F4, F4) {
-    (d * (b - a), live.select(d * d + a * b, F4::splat(1.0)))
-}
-
-/// The chords' angles summed per lane, as [`super::one_zone::angle_sum`]: one `atan2` of the
-/// product `re + i im` of the three chords' `x + i y`, plus the half-turns `turns` counted as
-/// in [`super::half_turn`]; the sum of the three angles where the product is below 1e-280.
-#[inline(always)]
-fn angle_of(re: F4, im: F4, turns: F4, yx: &[(F4, F4); 3]) -> F4 {
-    let theta = atan2_4(im, re) + std::f64::consts::TAU * turns;
-    // (As `angle_sum`'s test `≥ 1e-280`, negated.)
-    let kept = (re.abs() + im.abs()).simd_ge(F4::splat(1e-280));
-    if !kept.all() {
-        let each = sum3([
-            atan2_4(yx[0].0, yx[0].1),
-            atan2_4(yx[1].0, yx[1].1),
-            atan2_4(yx[2].0, yx[2].1),
-        ]);
-        kept.select(theta, each)
-    } else {
-        theta
+    let on = |m: u32, l: usize| m >> l & 1 != 0;
+    Lanes {
+        status: std::array::from_fn(|l| {
+            Status::decide(
+                on(beyond, l),
+                on(ok, l),
+                on(live, l),
+                on(cross_in, l),
+                on(fall, l),
+            )
+        }),
+        m0: p.m0,
+        m1: p.m1,
+        g0: p.g0,
+        g1: p.g1,
+        u: [[g.ux[0], g.uy[0]], [g.ux[1], g.uy[1]], [g.ux[2], g.uy[2]]],
+        w: [[g.wx[0], g.wy[0]], [g.wx[1], g.wy[1]], [g.wx[2], g.wy[2]]],
+        h: g.h,
+        huge: g.huge,
     }
 }
 

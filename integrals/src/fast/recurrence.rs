@@ -16,7 +16,7 @@ pub(super) struct Angles {
     pub(super) used: u32,
     pub(super) re: [Real; ZONES],
     pub(super) im: [Real; ZONES],
-    pub(super) turns: [i32; ZONES],
+    pub(super) turns: [Real; ZONES],
 }
 
 impl Angles {
@@ -26,7 +26,7 @@ impl Angles {
             used: 0,
             re: [1.0; ZONES],
             im: [0.0; ZONES],
-            turns: [0; ZONES],
+            turns: [0.0; ZONES],
         }
     }
 
@@ -36,7 +36,7 @@ impl Angles {
         let (c, s) = (d * d + a.s * b.s, d * (b.s - a.s));
         let (re, im) = (self.re[zone], self.im[zone]);
         let (mut nre, mut nim) = (re * c - im * s, re * s + im * c);
-        self.turns[zone] += half_turn(s, im, nim);
+        self.turns[zone] = super::simd::half_turns(self.turns[zone], s, im, nim);
         // Keep the product's magnitude in range (|c + is| = ρ_a ρ_b can be ~1e300).
         let m = nre.abs() + nim.abs();
         if !(1e-150..=1e150).contains(&m) {
@@ -52,18 +52,8 @@ impl Angles {
     #[inline]
     pub(super) fn total(&self, zone: usize) -> Real {
         let tau = 2.0 * std::f64::consts::PI;
-        self.im[zone].atan2(self.re[zone]) + tau * self.turns[zone] as Real
+        self.im[zone].atan2(self.re[zone]) + tau * self.turns[zone]
     }
-}
-
-/// The whole turns gained as a product of angles moves from imaginary part `im` to `nim`
-/// through a factor of angle within (−π, π) and imaginary part `s`: `+1` where it crosses the
-/// negative real axis upwards in angle (`s > 0`, upper to lower half-plane), `−1` the other
-/// way. The lower half-plane is `im < 0` or `im = −0` (where atan2 gives −π). No branch.
-#[inline(always)]
-pub(super) fn half_turn(s: Real, im: Real, nim: Real) -> i32 {
-    let (was_low, is_low) = (im.is_sign_negative(), nim.is_sign_negative());
-    i32::from((s > 0.0) & !was_low & is_low) - i32::from((s < 0.0) & was_low & !is_low)
 }
 
 /// One end of a piece: abscissa `s`, `ρ = √(d² + s²)` (the general path's, in `f64`).

@@ -9,6 +9,7 @@
 //! `ln` emulates 64-bit integer comparisons lane by lane on SSE2 and costs more than three
 //! calls of `std`'s.
 
+use crate::lane::Lane;
 use wide::bytemuck::cast;
 use wide::u64x4;
 
@@ -64,7 +65,7 @@ pub(super) fn ln_ratio4(n: F4, d: F4) -> F4 {
     k * LN2_HI + ((s + s) + (s * r + k * LN2_LO))
 }
 
-/// Cephes' `atan` rational form on `|z| ≤ 0.66` ([`atan2_4`], [`atan2_1`]).
+/// Cephes' `atan` rational form on `|z| ≤ 0.66` ([`atan2`]).
 #[allow(clippy::excessive_precision)]
 const ATAN_P: [f64; 5] = [
     -6.485_021_904_942_025_371_773e1,
@@ -85,60 +86,72 @@ const ATAN_Q: [f64; 5] = [
 #[allow(clippy::excessive_precision)]
 const ATAN_MORE_BITS_O2: f64 = 6.123_233_995_736_765_886_130e-17 * 0.5;
 
-/// `atan2(y, x)` for one pair, finite and not both zero: [`atan2_4`]'s arithmetic on `f64`,
-/// its selects as products with 0 or 1 (exact), so that it has no branch (how random chords'
-/// products fall is not predictable; `std`'s `atan2` branches on it, and costs measurably more
-/// per triangle where the branches are not learnt).
+/// `atan2(y, x)` for finite lanes that are not both zero (the chords' angles), one pair or
+/// four: Cephes' `atan` (S. L. Moshier) as arranged in Agner Fog's vector class library —
+/// fold into the first octant, `z = t` or `(t − 1)/(t + 1)` for `t = min/max ≥ 0.66` (plus
+/// `π/4`; one division either way), a rational minimax form on `|z| ≤ 0.66`, unfold — with
+/// selects only, within `2ε max(1, |θ|)` of `std`'s. (`std`'s `atan2` is correctly rounded,
+/// about four times slower, and branches on how the chords' products fall, which is not
+/// predictable; `wide`'s handles infinities with 64-bit integer operations that SSE2 lacks.)
 #[inline(always)]
-pub(super) fn atan2_1(y: f64, x: f64) -> f64 {
-    let (p, q) = (ATAN_P, ATAN_Q);
-    let flag = |c: bool| f64::from(u8::from(c));
-    let (ax, ay) = (x.abs(), y.abs());
-    let swap = flag(ay > ax);
-    let (num, den) = (ax.min(ay), ax.max(ay));
-    let mid = flag(num >= 0.66 * den);
-    let z = (num - mid * den) / (den + mid * num);
-    let zz = z * z;
-    let pz = (((p[4] * zz + p[3]) * zz + p[2]) * zz + p[1]) * zz + p[0];
-    let qz = ((((zz + q[4]) * zz + q[3]) * zz + q[2]) * zz + q[1]) * zz + q[0];
-    let r = (pz / qz) * (z * zz) + z;
-    let r = (r + mid * ATAN_MORE_BITS_O2) + mid * std::f64::consts::FRAC_PI_4;
-    let r = swap * std::f64::consts::FRAC_PI_2 + (1.0 - 2.0 * swap) * r;
-    let neg = flag(x < 0.0);
-    let r = neg * std::f64::consts::PI + (1.0 - 2.0 * neg) * r;
-    r.copysign(y)
-}
-
-/// `atan2(y, x)` in lanes, for finite lanes that are not both zero (the chords' angles):
-/// Cephes' `atan` (S. L. Moshier) as arranged in Agner Fog's vector class library — fold into
-/// the first octant, `z = t` or `(t − 1)/(t + 1)` for `t = min/max ≥ 0.66` (plus `π/4`; one
-/// division either way), a
-/// rational minimax form on `|z| ≤ 0.66`, unfold — with selects only, within `2ε max(1, |θ|)`
-/// of `std`'s. (`std`'s `atan2` is correctly rounded and about four times slower; `wide`'s
-/// handles infinities with 64-bit integer operations that SSE2 lacks.)
-#[inline(always)]
-pub(super) fn atan2_4(y: F4, x: F4) -> F4 {
-    let zero = F4::splat(0.0);
+pub(super) fn atan2<L: Lane>(y: L, x: L) -> L {
+    let k = L::splat;
     let (ax, ay) = (x.abs(), y.abs());
     let swap = ay.simd_gt(ax);
-    // (No NaNs: `min`/`max` are the selects `swap ? ax : ay` and `swap ? ay : ax`. Masks
-    // `m & v` below are `m ? v : 0`, a third of a select on SSE2.)
+    // (No NaNs: `min`/`max` are the selects `swap ? ax : ay` and `swap ? ay : ax`.)
     let (num, den) = (ax.fast_min(ay), ax.fast_max(ay));
     // t = num/den ∈ [0, 1]; z = t, or (t − 1)/(t + 1) from t ≥ 0.66, with one division.
-    let mid = num.simd_ge(F4::splat(0.66) * den);
-    let z = (num - (mid & den)) / (den + (mid & num));
+    let mid = num.simd_ge(k(0.66) * den);
+    let z = (num - L::keep(mid, den)) / (den + L::keep(mid, num));
     let zz = z * z;
     let (pc, qc) = (ATAN_P, ATAN_Q);
-    let p = (((pc[4] * zz + pc[3]) * zz + pc[2]) * zz + pc[1]) * zz + pc[0];
-    let q = ((((zz + qc[4]) * zz + qc[3]) * zz + qc[2]) * zz + qc[1]) * zz + qc[0];
+    let p = (((k(pc[4]) * zz + k(pc[3])) * zz + k(pc[2])) * zz + k(pc[1])) * zz + k(pc[0]);
+    let q = ((((zz + k(qc[4])) * zz + k(qc[3])) * zz + k(qc[2])) * zz + k(qc[1])) * zz + k(qc[0]);
     let r = (p / q) * (z * zz) + z;
     // (The low part first: added to π/4 it would round away.)
-    let r =
-        (r + (mid & F4::splat(ATAN_MORE_BITS_O2))) + (mid & F4::splat(std::f64::consts::FRAC_PI_4));
-    let r = swap.select(std::f64::consts::FRAC_PI_2 - r, r);
-    let r = x.simd_lt(zero).select(std::f64::consts::PI - r, r);
+    let r = (r + L::keep(mid, k(ATAN_MORE_BITS_O2))) + L::keep(mid, k(std::f64::consts::FRAC_PI_4));
+    let r = L::select(swap, k(std::f64::consts::FRAC_PI_2) - r, r);
+    let r = L::select(x.simd_lt(k(0.0)), k(std::f64::consts::PI) - r, r);
     // r ∈ [0, π]: y's sign bit onto it (`−0` as `std`: `atan2(−0, −1) = −π`).
-    r | (y & F4::splat(-0.0))
+    r.sign_of(y)
+}
+
+/// The whole turns `turns` of a product of angles after one more factor, of imaginary part
+/// `s` (angle within (−π, π)), took it from imaginary part `im` to `nim`: `+1` where it
+/// crosses the negative real axis upwards in angle (`s > 0`, upper to lower half-plane), `−1`
+/// the other way. The lower half-plane is `im < 0` or `im = −0` (where `atan2` gives −π). No
+/// branch; integers, exactly, in `f64`.
+#[inline(always)]
+pub(super) fn half_turns<L: Lane>(turns: L, s: L, im: L, nim: L) -> L {
+    let (was, is) = (im.negative(), nim.negative());
+    let zero = L::splat(0.0);
+    let plus = s.simd_gt(zero) & is & !was;
+    let minus = s.simd_lt(zero) & was & !is;
+    (turns + L::keep(plus, L::splat(1.0))) - L::keep(minus, L::splat(1.0))
+}
+
+/// `Σ atan2(yᵢ, xᵢ)` over three chords (`(yᵢ, xᵢ)` in `yx`), each angle within (−π, π), with
+/// one `atan2`: the product of the complex numbers `xᵢ + i yᵢ` gives the sum modulo 2π, and the
+/// whole turns are counted as the product crosses the negative real axis ([`half_turns`]).
+/// Where the product is too small to keep its precision (below 1e-280: the factors'
+/// magnitudes are at most about 1, `|xᵢ + i yᵢ| = ρ_a ρ_b`), the sum of the three angles.
+#[inline(always)]
+pub(super) fn angle_sum<L: Lane>(yx: [(L, L); 3]) -> L {
+    let (mut re, mut im) = (yx[0].1, yx[0].0);
+    let mut turns = L::splat(0.0);
+    for &(y, x) in &yx[1..] {
+        let (nre, nim) = (re * x - im * y, re * y + im * x);
+        turns = half_turns(turns, y, im, nim);
+        (re, im) = (nre, nim);
+    }
+    let theta = atan2(im, re) + L::splat(std::f64::consts::TAU) * turns;
+    let kept = (re.abs() + im.abs()).simd_ge(L::splat(1e-280));
+    if L::all(kept) {
+        theta
+    } else {
+        let each = (atan2(yx[0].0, yx[0].1) + atan2(yx[1].0, yx[1].1)) + atan2(yx[2].0, yx[2].1);
+        L::select(kept, theta, each)
+    }
 }
 
 #[cfg(test)]
@@ -259,7 +272,7 @@ mod tests {
     /// `d² + ab` run from about 1e-280 to 1): within two ulps of `std`'s (absolute, of the
     /// larger of the angle and 1, since the result is added to other angles).
     #[test]
-    fn atan2_4_and_atan2_1_are_within_two_ulps_of_std() {
+    fn atan2_in_lanes_and_on_one_f64_is_within_two_ulps_of_std() {
         let mut s = 11;
         for i in 0..200_000 {
             let mut pick = || {
@@ -272,35 +285,40 @@ mod tests {
             };
             let y: [f64; 4] = std::array::from_fn(|_| pick());
             let x: [f64; 4] = std::array::from_fn(|_| pick());
-            let t = super::atan2_4(F4::from(y), F4::from(x)).to_array();
+            let t = super::atan2::<F4>(F4::from(y), F4::from(x)).to_array();
             for k in 0..4 {
                 let want = y[k].atan2(x[k]);
                 let tol = 2.0 * f64::EPSILON * want.abs().max(1.0);
                 assert!((t[k] - want).abs() <= tol, "atan2({:e}, {:e})", y[k], x[k]);
                 // The scalar form: the same arithmetic.
-                let one = super::atan2_1(y[k], x[k]);
-                assert!((one - want).abs() <= tol, "atan2_1({:e}, {:e})", y[k], x[k]);
+                let one = super::atan2::<f64>(y[k], x[k]);
+                assert!(
+                    (one - want).abs() <= tol,
+                    "atan2 (one f64)({:e}, {:e})",
+                    y[k],
+                    x[k]
+                );
             }
         }
-        let axes = super::atan2_4(
+        let axes = super::atan2::<F4>(
             F4::from([0.0, 1.0, 0.0, -1.0]),
             F4::from([1.0, 0.0, -1.0, 0.0]),
         );
         let pi = std::f64::consts::PI;
         assert_eq!(axes.to_array(), [0.0, pi / 2.0, pi, -pi / 2.0]);
-        let axes1 =
-            [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)].map(|(y, x)| super::atan2_1(y, x));
+        let axes1 = [(0.0, 1.0), (1.0, 0.0), (0.0, -1.0), (-1.0, 0.0)]
+            .map(|(y, x)| super::atan2::<f64>(y, x));
         assert_eq!(axes1, [0.0, pi / 2.0, pi, -pi / 2.0]);
         // The sign of a zero `y` as in `std`.
         let (ys, xs) = ([-0.0, -0.0, 0.0, -0.0], [1.0, -1.0, -1.0, 0.5]);
-        let zeros = super::atan2_4(F4::from(ys), F4::from(xs)).to_array();
+        let zeros = super::atan2::<F4>(F4::from(ys), F4::from(xs)).to_array();
         for l in 0..4 {
             let want = f64::atan2(ys[l], xs[l]);
-            let one = super::atan2_1(ys[l], xs[l]);
+            let one = super::atan2::<f64>(ys[l], xs[l]);
             assert_eq!(
                 one.to_bits(),
                 want.to_bits(),
-                "atan2_1({}, {})",
+                "atan2 (one f64)({}, {})",
                 ys[l],
                 xs[l]
             );
@@ -312,5 +330,67 @@ mod tests {
                 xs[l]
             );
         }
+    }
+
+    /// One `atan2` of the product, with the half-turns counted, is the sum of the three
+    /// chords' `atan2`s: angles of every size and sign (sums across ±π, ±2π), magnitudes down
+    /// to 1e-90 (and products below the range kept, summed angle by angle), zeros of both
+    /// signs; four triples in lanes give the one-`f64` results bit for bit.
+    #[test]
+    fn angle_sum_is_the_sum_of_the_angles() {
+        let mut s = 3u64;
+        let (mut near_pi, mut wrapped, mut tiny) = (0, 0, 0);
+        let mut group: Vec<([(f64, f64); 3], f64)> = Vec::new();
+        for i in 0..200_000 {
+            let mut yx = [(0.0, 0.0); 3];
+            for c in yx.iter_mut() {
+                // Angles within (−π, π), biased towards ±π in a quarter of the cases.
+                let theta = if i % 4 == 0 {
+                    std::f64::consts::PI * (1.0 - 1e-3 * lcg(&mut s)) * (lcg(&mut s) - 0.5).signum()
+                } else {
+                    std::f64::consts::PI * (2.0 * lcg(&mut s) - 1.0)
+                };
+                let m = match i % 7 {
+                    0 => 10f64.powf(-90.0 * lcg(&mut s)),
+                    1 if i % 3 == 0 => 10f64.powf(-100.0 - 40.0 * lcg(&mut s)),
+                    _ => lcg(&mut s),
+                };
+                *c = (m * theta.sin(), m * theta.cos());
+            }
+            if i % 11 == 0 {
+                yx[1] = (if i % 2 == 0 { 0.0 } else { -0.0 }, 0.5);
+            }
+            let want: f64 = yx.iter().map(|&(y, x)| y.atan2(x)).sum();
+            near_pi += usize::from(want.abs() > 2.5);
+            wrapped += usize::from(want.abs() > std::f64::consts::PI);
+            let m: f64 = yx.iter().map(|&(y, x)| y.hypot(x)).product();
+            tiny += usize::from(m < 1e-290);
+            let one = super::angle_sum::<f64>(yx);
+            assert!(
+                (one - want).abs() <= 1e-14,
+                "chords {yx:?}: {one} against {want}"
+            );
+            group.push((yx, one));
+            if group.len() == 4 {
+                let lane = |k: usize, y: bool| {
+                    F4::from(std::array::from_fn(|l| {
+                        let (cy, cx) = group[l].0[k];
+                        if y {
+                            cy
+                        } else {
+                            cx
+                        }
+                    }))
+                };
+                let four =
+                    super::angle_sum::<F4>([0, 1, 2].map(|k| (lane(k, true), lane(k, false))));
+                for (l, g) in group.iter().enumerate() {
+                    assert_eq!(four.to_array()[l].to_bits(), g.1.to_bits(), "{:?}", g.0);
+                }
+                group.clear();
+            }
+        }
+        assert!(near_pi > 10_000 && wrapped > 10_000, "{near_pi} {wrapped}");
+        assert!(tiny > 1000, "products below the range kept: {tiny}");
     }
 }
