@@ -35,6 +35,8 @@ use crate::results::{Precision, ValueGradient};
 use crate::scalar::{cross, V2};
 use crate::{fast, reject};
 use std::cell::RefCell;
+
+pub use crate::geometry::closest_on_segment;
 use std::collections::HashMap;
 use std::fmt;
 

@@ -39,22 +39,10 @@ pub fn point_in_ring(p: P2, ring: &[P2]) -> bool {
     inside
 }
 
-/// Closest point to `p` on the segment `[a, b]`.
-///
-/// The simulator's one home for closest points (the contacts' closest wall points, the
-/// penetration fix-up, [`segment_distance`]). The `integrals` library keeps its own
-/// point–segment distance private (`integrals/src/geometry/mod.rs`: squared, from the particle,
-/// for its rejections); it computes no closest points, and the simulator uses only its public
-/// API.
-pub fn closest_on_segment(p: P2, a: P2, b: P2) -> P2 {
-    let ab = b - a;
-    let len2 = ab.norm_squared();
-    if len2 == 0.0 {
-        return a;
-    }
-    let t = ((p - a).dot(&ab) / len2).clamp(0.0, 1.0);
-    a + ab * t
-}
+/// Closest point to `p` on the segment `[a, b]` (`a` when `a = b`): the `integrals` library's
+/// one point–segment projection (`integrals::mesh::closest_on_segment`, which its own
+/// distances use), for the penetration fix-up and the scene checks.
+pub use integrals::mesh::closest_on_segment;
 
 /// Distance from `p` to the segment `[a, b]`.
 pub fn segment_distance(p: P2, a: P2, b: P2) -> f64 {

@@ -75,19 +75,43 @@ pub fn segment_distance2(a: Point, b: Point) -> Real {
     dist2_to_segment([a.x, a.y], [b.x - a.x, b.y - a.y])
 }
 
-/// `|p + t w|²` minimised over `t ∈ [0, 1]`: the squared distance from the origin (the
-/// particle) to the segment from `p` to `p + w` (`|p|²` for `w = 0`). The one point–segment
-/// distance of the runtime (the reference quadrature keeps its own, `quadrature::direct`).
+/// The `t ∈ [0, 1]` minimising `|p + t w|`: where the segment from `p` to `p + w` comes
+/// closest to the origin (`0` for `w = 0`). The one point–segment projection of the
+/// workspace: the runtime's distances ([`dist2_to_segment`]) and the closest points it
+/// offers the simulator ([`closest_on_segment`]); the reference quadrature keeps its own,
+/// `quadrature::direct`, by design.
 #[inline(always)]
-pub(crate) fn dist2_to_segment(p: [Real; 2], w: [Real; 2]) -> Real {
+fn segment_parameter(p: [Real; 2], w: [Real; 2]) -> Real {
     let l2 = w[0] * w[0] + w[1] * w[1];
-    let t = if l2 > 0.0 {
+    if l2 > 0.0 {
         (-(p[0] * w[0] + p[1] * w[1]) / l2).clamp(0.0, 1.0)
     } else {
         0.0
-    };
+    }
+}
+
+/// `|p + t w|²` minimised over `t ∈ [0, 1]`: the squared distance from the origin (the
+/// particle) to the segment from `p` to `p + w` (`|p|²` for `w = 0`).
+#[inline(always)]
+pub(crate) fn dist2_to_segment(p: [Real; 2], w: [Real; 2]) -> Real {
+    let t = segment_parameter(p, w);
     let (qx, qy) = (p[0] + t * w[0], p[1] + t * w[1]);
     qx * qx + qy * qy
+}
+
+/// The point of the closed segment `[a, b]` closest to `x` (`a` when `a = b`).
+///
+/// # Example
+/// ```
+/// use integrals::mesh::closest_on_segment;
+/// use nalgebra::Point2;
+/// let q = closest_on_segment(Point2::new(0.5, 2.0), Point2::new(0.0, 0.0), Point2::new(1.0, 0.0));
+/// assert_eq!(q, Point2::new(0.5, 0.0));
+/// ```
+pub fn closest_on_segment(x: Point, a: Point, b: Point) -> Point {
+    let w = [b.x - a.x, b.y - a.y];
+    let t = segment_parameter([a.x - x.x, a.y - x.y], w);
+    Point::new(a.x + w[0] * t, a.y + w[1] * t)
 }
 
 /// Classifies a normalised triangle against the unit support disc.
