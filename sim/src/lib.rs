@@ -16,6 +16,7 @@
 
 pub mod analytic_flows;
 pub mod boundary;
+pub mod csv;
 pub mod geometry;
 pub mod grid;
 pub mod martin_moyce;

@@ -48,7 +48,13 @@ pub fn write_rows<K: Kernel>(
 ) -> std::io::Result<()> {
     for p in probes {
         for (i, x) in p.samples().into_iter().enumerate() {
-            write!(out, "{t},{},{i},{},{}", p.name, x.x, x.y)?;
+            write!(
+                out,
+                "{t},{},{i},{},{}",
+                crate::csv::field(&p.name),
+                x.x,
+                x.y
+            )?;
             match sample::<K>(fluid, h, x) {
                 Some((u, rho)) => writeln!(out, ",{},{},{rho}", u.x, u.y)?,
                 None => writeln!(out, ",,,")?,

@@ -1,5 +1,5 @@
 //! Running a scene: the time loop, outputs (VTK, PNG frames, GIF preview, `diagnostics.csv`,
-//! `summary.json`), the progress bar, and the stop on a blow-up (outputs so far are kept).
+//! `probes.csv`, `wall_forces.csv`, `summary.json`), the progress bar, and the stop on a blow-up (outputs so far are kept).
 
 use std::fmt;
 use std::fs;
@@ -192,9 +192,29 @@ struct Writer<'a> {
     colour_scale: f64,
     /// `probes.csv`, when the scene has `[[probes]]`.
     probes: Option<std::io::BufWriter<fs::File>>,
+    /// `wall_forces.csv`, and each solid's impulse and angular impulse since the last output,
+    /// over `load_time`.
+    forces: std::io::BufWriter<fs::File>,
+    loads: Vec<(crate::geometry::V2, f64)>,
+    load_time: f64,
 }
 
+/// The columns of `wall_forces.csv`: per solid at every output time, the force and the torque
+/// (about the solid's `reference`) that the fluid exerted on it, averaged over the output
+/// interval (the impulse of every step since the previous output over their time; zero at
+/// `t = 0`).
+pub const WALL_FORCES_HEADER: &str = "t,solid,fx,fy,torque";
+
 impl Writer<'_> {
+    /// Adds the last step (of `dt`) to the solids' impulses since the last output.
+    fn accumulate<K: Kernel>(&mut self, sim: &Sim<K>, dt: f64) {
+        for (l, s) in self.loads.iter_mut().zip(&sim.solids) {
+            l.0 += s.force * dt;
+            l.1 += s.torque * dt;
+        }
+        self.load_time += dt;
+    }
+
     fn output<K: Kernel>(&mut self, sim: &Sim<K>, row: &Diagnostics) -> Result<(), RunError> {
         let out = &self.opts.out_dir;
         let path = out.join("diagnostics.csv");
@@ -207,6 +227,23 @@ impl Writer<'_> {
                     .and_then(|()| file.flush()),
             )?;
         }
+        let path = out.join("wall_forces.csv");
+        let over = if self.load_time > 0.0 {
+            1.0 / self.load_time
+        } else {
+            0.0
+        };
+        for (s, l) in sim.solids.iter().zip(&mut self.loads) {
+            let name = crate::csv::field(&s.name);
+            let (f, t) = (l.0 * over, l.1 * over);
+            io(
+                &path,
+                writeln!(self.forces, "{},{name},{},{},{t}", sim.time, f.x, f.y),
+            )?;
+            *l = Default::default();
+        }
+        self.load_time = 0.0;
+        io(&path, self.forces.flush())?;
         let pressure = sim.pressure();
         if self.opts.vtk {
             let name = format!("particles_{:05}.vtp", self.frame_no);
@@ -313,10 +350,16 @@ fn run_with<K: Kernel>(
         io(&path, writeln!(file, "{}", probes::HEADER))?;
         Some(file)
     };
+    let forces_path = out.join("wall_forces.csv");
+    let mut forces = std::io::BufWriter::new(io(&forces_path, fs::File::create(&forces_path))?);
+    io(&forces_path, writeln!(forces, "{WALL_FORCES_HEADER}"))?;
     let mut w = Writer {
         scene,
         opts,
         probes,
+        forces,
+        loads: vec![Default::default(); sim.solids.len()],
+        load_time: 0.0,
         csv,
         pvd: Vec::new(),
         preview: None,
@@ -386,6 +429,7 @@ fn run_with<K: Kernel>(
                 break;
             }
         }
+        w.accumulate(&sim, last.dt);
         stats.density_iterations += last.density_iterations;
         stats.divergence_iterations += last.divergence_iterations;
         stats.cap_hits += last.hit_iteration_cap as usize;

@@ -30,6 +30,8 @@ struct Run {
     scene: Scene,
     state: FinalState,
     diagnostics: Vec<Diagnostics>,
+    /// `wall_forces.csv`: `(t, solid, fx, fy, torque)` rows.
+    wall_forces: Vec<(f64, String, f64, f64, f64)>,
 }
 
 /// One run of the scene `name` with the overrides `ov`.
@@ -48,12 +50,23 @@ fn run_once(name: &str, ov: &Overrides) -> Run {
         run_full(&scene, &o).unwrap_or_else(|e| panic!("{name} {}: {e}", model.name()));
     let text = std::fs::read_to_string(dir.join("diagnostics.csv")).unwrap();
     let diagnostics = sim::output::read_diagnostics(&text);
+    let forces = std::fs::read_to_string(dir.join("wall_forces.csv")).unwrap();
+    let mut lines = forces.lines();
+    assert_eq!(lines.next(), Some(sim::run::WALL_FORCES_HEADER));
+    let wall_forces = lines
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            let num = |k: usize| c[k].parse::<f64>().unwrap();
+            (num(0), c[1].to_string(), num(2), num(3), num(4))
+        })
+        .collect();
     let _ = std::fs::remove_dir_all(&dir);
     Run {
         summary,
         scene,
         state,
         diagnostics,
+        wall_forces,
     }
 }
 
@@ -151,6 +164,43 @@ fn hydrostatic_pressure_and_density() {
     assert!(
         hs.rms_velocity < 0.01 * (2.0 * g * hs.height).sqrt(),
         "{hs:?}"
+    );
+}
+
+/// The tank carries the water at rest: the force the fluid exerts on the walls, averaged over
+/// the settled outputs, is its weight `Σm g` straight down, and its torque about the origin (the
+/// tank's reference point) that of the weight at the fluid's centre of mass; both from the
+/// masses and positions, not from the solver's wall terms.
+#[test]
+fn hydrostatic_walls_carry_the_weight() {
+    let run = quick("hydrostatic", None);
+    let s = &run.scene;
+    let st = &run.state;
+    let mass: f64 = st.mass.iter().sum();
+    let xc = st.x.iter().zip(&st.mass).map(|(x, m)| x.x * m).sum::<f64>() / mass;
+    let g = s.gravity;
+    let weight = g * mass;
+    let settled: Vec<_> = run
+        .wall_forces
+        .iter()
+        .filter(|r| r.0 >= s.statistics_from && r.1 == "tank")
+        .collect();
+    assert!(settled.len() >= 5, "{} settled rows", settled.len());
+    let n = settled.len() as f64;
+    let fx = settled.iter().map(|r| r.2).sum::<f64>() / n;
+    let fy = settled.iter().map(|r| r.3).sum::<f64>() / n;
+    let torque = settled.iter().map(|r| r.4).sum::<f64>() / n;
+    let w = weight.norm();
+    assert!(
+        (fy - weight.y).abs() <= 0.02 * w,
+        "fy {fy} vs the weight {}",
+        weight.y
+    );
+    assert!(fx.abs() <= 0.02 * w, "fx {fx} (weight {w})");
+    let expected = xc * weight.y;
+    assert!(
+        (torque - expected).abs() <= 0.03 * expected.abs(),
+        "torque {torque} vs {expected}"
     );
 }
 

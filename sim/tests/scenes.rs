@@ -221,3 +221,32 @@ fn bad_probes_are_rejected_with_their_line() {
     let e = parse(&twice).expect_err("duplicate");
     assert!(e.message.contains("already a probe named `column`"), "{e}");
 }
+
+#[test]
+fn a_solid_s_torque_reference_defaults_to_the_origin_and_must_be_finite() {
+    let s = parse(GOOD).unwrap();
+    assert_eq!(s.solids[0].name, "floor");
+    assert_eq!(s.solids[0].reference, sim::geometry::P2::origin());
+    let src = GOOD.replacen(
+        "name = \"floor\"",
+        "name = \"floor\"\nreference = [0.5, -0.25]",
+        1,
+    );
+    let s = parse(&src).unwrap();
+    assert_eq!(s.solids[0].reference, sim::geometry::P2::new(0.5, -0.25));
+    for v in ["nan", "inf"] {
+        let e = bad(
+            "name = \"floor\"",
+            &format!("name = \"floor\"\nreference = [{v}, 0.0]"),
+        );
+        assert!(
+            e.message
+                .contains("boundary `floor`: reference must be finite"),
+            "{e}"
+        );
+        assert_eq!(
+            e.location.map(|l| l.0),
+            Some(line_of(GOOD, "name = \"floor\"") + 1)
+        );
+    }
+}

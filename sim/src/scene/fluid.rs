@@ -63,7 +63,7 @@ pub(super) fn particles(
     spacing: f64,
     (dmin, dmax): (P2, P2),
     triangles: &[BoundaryTriangle],
-    solids: &[String],
+    solids: &[super::SolidSpec],
 ) -> Result<Vec<P2>, SceneError> {
     let mut particles = Vec::new();
     let mut block_of = Vec::new();
@@ -151,7 +151,7 @@ pub(super) fn particles(
             format!(
                 "fluid block {} overlaps the wall `{}`: the particle at ({:.6}, {:.6}) is inside it (or closer than a quarter spacing)",
                 k + 1,
-                solids[triangles[ti].solid],
+                solids[triangles[ti].solid].name,
                 p.x,
                 p.y
             ),

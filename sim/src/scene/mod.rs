@@ -35,7 +35,7 @@ mod solver;
 pub use dam_break::DamBreak;
 pub use physics::{not_compact, scene_kernel, BoundaryModel, KernelChoice};
 pub use probes::Probe;
-pub use solids::BoundaryTriangle;
+pub use solids::{BoundaryTriangle, SolidSpec};
 pub use solver::SolverParams;
 
 /// The built-in scenes, by name, as shipped in `scenes/`.
@@ -185,8 +185,8 @@ pub struct Scene {
     pub particles: Vec<P2>,
     /// Boundary triangles.
     pub triangles: Vec<BoundaryTriangle>,
-    /// Names of the boundary solids.
-    pub solids: Vec<String>,
+    /// The boundary solids, in the order of `[[boundaries]]`.
+    pub solids: Vec<SolidSpec>,
     /// Kernel.
     pub kernel: KernelChoice,
     /// `h / Δx`.

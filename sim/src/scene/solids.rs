@@ -18,6 +18,18 @@ pub(super) struct BoundaryFile {
     pub polygon: Option<Spanned<Vec<[f64; 2]>>>,
     pub triangles: Option<Spanned<Vec<[[f64; 2]; 3]>>>,
     pub max_edge: Option<Spanned<f64>>,
+    /// The point about which `wall_forces.csv` reports the solid's torque (default the
+    /// origin).
+    pub reference: Option<Spanned<[f64; 2]>>,
+}
+
+/// A boundary solid as the scene declares it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolidSpec {
+    /// Its name (`name`, or `boundary N` for the N-th `[[boundaries]]` entry).
+    pub name: String,
+    /// The point about which its torque is reported (`reference`, default the origin).
+    pub reference: P2,
 }
 
 /// A boundary triangle with its origin.
@@ -56,13 +68,13 @@ pub(super) fn triangle_size(
 
 /// Validates the boundary solids and triangulates their polygons (triangles of at most
 /// `triangle_size` spacings of `spacing` by default): the triangles, each with its solid, and
-/// the solids' names.
+/// the solids.
 pub(super) fn solids(
     c: &Ctx,
     boundaries: &[BoundaryFile],
     triangle_size: f64,
     spacing: f64,
-) -> Result<(Vec<BoundaryTriangle>, Vec<String>), SceneError> {
+) -> Result<(Vec<BoundaryTriangle>, Vec<SolidSpec>), SceneError> {
     // Boundaries.
     let mut triangles = Vec::new();
     let mut solids = Vec::new();
@@ -130,7 +142,20 @@ pub(super) fn solids(
                 ));
             }
         }
-        solids.push(label);
+        let reference = match &b.reference {
+            None => P2::origin(),
+            Some(r) => {
+                let [x, y] = *r.get_ref();
+                if !(x.is_finite() && y.is_finite()) {
+                    return Err(c.err(r.span(), format!("{what}: reference must be finite")));
+                }
+                P2::new(x, y)
+            }
+        };
+        solids.push(SolidSpec {
+            name: label,
+            reference,
+        });
     }
     // Boundary polygons must not overlap each other.
     for (i, (bi, ri, _)) in rings.iter().enumerate() {
@@ -140,7 +165,7 @@ pub(super) fn solids(
                     span.clone(),
                     format!(
                         "boundaries `{}` and `{}` overlap; boundary solids must not overlap",
-                        solids[*bi], solids[*bj]
+                        solids[*bi].name, solids[*bj].name
                     ),
                 ));
             }

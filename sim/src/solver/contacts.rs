@@ -21,6 +21,8 @@ pub struct WallSums {
     pub dist: Vec<f64>,
     /// Unit vector from each particle to its closest boundary point (zero without a wall).
     pub dir: Vec<V2>,
+    /// The solid of that closest point (0 without a wall).
+    pub solid: Vec<u32>,
 }
 
 impl WallSums {
@@ -31,6 +33,7 @@ impl WallSums {
             m0b: vec![0.0; n],
             dist: vec![f64::INFINITY; n],
             dir: vec![V2::zeros(); n],
+            solid: vec![0; n],
         }
     }
 }
@@ -91,8 +94,9 @@ impl<K: Kernel> Sim<K> {
             .zip(wall.m0b.par_chunks_mut(BLOCK))
             .zip(wall.dist.par_chunks_mut(BLOCK))
             .zip(wall.dir.par_chunks_mut(BLOCK))
+            .zip(wall.solid.par_chunks_mut(BLOCK))
             .enumerate()
-            .for_each(|(b, ((((bc, gb), m0b), wd), wdir))| {
+            .for_each(|(b, (((((bc, gb), m0b), wd), wdir), wsolid))| {
                 bc.off.clear();
                 bc.solid.clear();
                 bc.tri.clear();
@@ -103,10 +107,12 @@ impl<K: Kernel> Sim<K> {
                 bc.contact.clear();
                 let start = b * BLOCK;
                 // The block's pairs within `h`, and each particle's closest wall point.
-                for (l, (wd, wdir)) in wd.iter_mut().zip(wdir.iter_mut()).enumerate() {
+                let closest = wd.iter_mut().zip(wdir.iter_mut()).zip(wsolid.iter_mut());
+                for (l, ((wd, wdir), wsolid)) in closest.enumerate() {
                     let xi = x[start + l];
                     let mut dmin = f64::INFINITY;
                     let mut dir = V2::zeros();
+                    let mut near = 0;
                     for (s, solid) in solids.iter().enumerate() {
                         let mesh = &solid.mesh;
                         for &t in solid.grid.near(xi) {
@@ -122,6 +128,7 @@ impl<K: Kernel> Sim<K> {
                             if d < dmin {
                                 dmin = d;
                                 dir = if d > 0.0 { (q - xi) / d } else { V2::zeros() };
+                                near = s as u32;
                             }
                             let tri = Triangle::new(corners[0], corners[1], corners[2]);
                             bc.pairs.push(integrals::Pair::new(tri, xi, h));
@@ -130,6 +137,7 @@ impl<K: Kernel> Sim<K> {
                     }
                     *wd = dmin;
                     *wdir = dir;
+                    *wsolid = near;
                 }
                 // Their integrals at once (four pairs in the SIMD lanes where the kernel and
                 // precision allow; the same numbers as pair by pair): only the terms the model
@@ -163,14 +171,13 @@ impl<K: Kernel> Sim<K> {
                         };
                         m0 += tm0;
                         g0 += tg0;
-                        if model != BoundaryModel::Mirror {
-                            bc.solid.push(s);
-                            bc.tri.push(t);
-                            bc.g0.push(tg0);
-                            bc.closest.push(q);
-                            if let Some(gk) = gk {
-                                bc.gk.push(gk);
-                            }
+                        // (Every model: the wall forces split the pressure terms by solid.)
+                        bc.solid.push(s);
+                        bc.tri.push(t);
+                        bc.g0.push(tg0);
+                        bc.closest.push(q);
+                        if let Some(gk) = gk {
+                            bc.gk.push(gk);
                         }
                     }
                     *gb = g0 * rho0;

@@ -31,7 +31,7 @@
 //!
 //! # Layout
 //! The state by responsibility: [`Fluid`] (the particles), [`Solid`] (one per boundary solid:
-//! its mesh in its own frame, its [`Pose`]), [`WallSums`] (each particle's sums over the walls),
+//! its mesh in its own frame, its [`Pose`], the force and torque it receives, `wall_forces.rs`), [`WallSums`] (each particle's sums over the walls),
 //! the contacts (`contacts.rs`: the particle–triangle pairs within `h`, each with the solid it
 //! belongs to), the fluid neighbours (`neighbours.rs`), the MLS boundary pressures (`mls.rs`),
 //! the non-pressure forces ([`forces`]), the two pressure solvers sharing one Jacobi loop
@@ -55,6 +55,7 @@ mod neighbours;
 mod pressure;
 mod scratch;
 mod solid;
+mod wall_forces;
 
 pub use contacts::WallSums;
 pub use fluid::Fluid;
@@ -339,6 +340,7 @@ impl<K: Kernel> Sim<K> {
         let (dt_cfl, vmax) = self.cfl_dt();
         self.check(vmax, dt_cfl)?;
         let dt = dt_cfl.min(dt_limit);
+        let friction = self.friction_loads(dt);
         self.non_pressure(dt);
         let acc = &self.scratch.acc;
         self.fluid
@@ -351,6 +353,7 @@ impl<K: Kernel> Sim<K> {
         }
         let t0 = std::time::Instant::now();
         let (density_iterations, cap1) = self.solve_density(dt, (dt / dt_cfl).min(1.0));
+        let density = self.pressure_loads(true);
         let t1 = std::time::Instant::now();
         self.contact_corrections += self.contact_condition(dt);
         self.fluid
@@ -364,6 +367,8 @@ impl<K: Kernel> Sim<K> {
         self.rebuild();
         let t3 = std::time::Instant::now();
         let (divergence_iterations, cap2) = self.solve_divergence(dt);
+        let divergence = self.pressure_loads(false);
+        self.set_loads([friction, density, divergence]);
         if self.time < self.settle_time {
             let f = 1.0 / (1.0 + dt * 20.0 / self.settle_time);
             self.fluid.v.par_iter_mut().for_each(|v| *v *= f);

@@ -8,6 +8,7 @@ use rayon::prelude::*;
 use crate::geometry::V2;
 use crate::scene::{BoundaryModel, SolverParams};
 
+use super::contacts::ContactBlock;
 use super::neighbours::NbBlock;
 use super::{Sim, BLOCK};
 
@@ -209,6 +210,7 @@ impl<K: Kernel> Sim<K> {
     /// `kappa_is_density`, else the divergence solver's), and the velocities
     /// `v = v_adv + Δt a` (the MLS boundary pressures are clamped at zero).
     fn apply_pressure(&mut self, kappa_is_density: bool, dt: f64) {
+        self.mls_pressures(kappa_is_density);
         let f = &mut self.fluid;
         let kappa = if kappa_is_density {
             &f.kappa
@@ -217,29 +219,9 @@ impl<K: Kernel> Sim<K> {
         };
         let rho0 = self.rho0;
         let model = self.model;
-        // Pressures for the MLS fits.
-        if model != BoundaryModel::Mirror {
-            self.scratch
-                .press
-                .par_iter_mut()
-                .zip(kappa.par_iter().zip(f.rho.par_iter()))
-                .for_each(|(p, (k, r))| *p = k * r * r);
-        }
         let press = &self.scratch.press;
-        let vx = &mut self.vertices;
-        if model == BoundaryModel::MlsBarycentric {
-            let (off, mls) = (&vx.off, &vx.mls);
-            vx.p.par_iter_mut().enumerate().for_each(|(s, p)| {
-                let terms = &mls[off[s] as usize..off[s + 1] as usize];
-                *p = terms
-                    .iter()
-                    .map(|t| t.c * press[t.j as usize])
-                    .sum::<f64>()
-                    .max(0.0);
-            });
-        }
         let (rho, gb, nb) = (&f.rho, &self.wall.gb, &self.nb);
-        let vert_p = &vx.p;
+        let vert_p = &self.vertices.p;
         let v_adv = &self.scratch.v_adv;
         self.contacts
             .par_iter_mut()
@@ -255,45 +237,48 @@ impl<K: Kernel> Sim<K> {
                     for (&j, mg) in blk.j[r.clone()].iter().zip(&blk.mg[r]) {
                         a -= mg * (ki + kappa[j as usize]);
                     }
-                    match model {
-                        BoundaryModel::Mirror => {
-                            let ri = rho[i];
-                            a -= gb[i] * (ki * (1.0 + ri * ri / (rho0 * rho0)));
-                        }
-                        BoundaryModel::MlsContact => {
-                            a -= gb[i] * ki;
-                            let r = bc.range(l);
-                            if !r.is_empty() {
-                                let terms = &bc.plane
-                                    [bc.plane_off[l] as usize..bc.plane_off[l + 1] as usize];
-                                let mut plane = [0.0; 3];
-                                for t in terms {
-                                    let p = press[t.j as usize];
-                                    plane[0] += t.c[0] * p;
-                                    plane[1] += t.c[1] * p;
-                                    plane[2] += t.c[2] * p;
-                                }
-                                let inv_rho0 = 1.0 / rho0;
-                                for (g0, d) in bc.g0[r.clone()].iter().zip(&bc.dq[r]) {
-                                    let pb = (plane[0] + plane[1] * d.x + plane[2] * d.y).max(0.0);
-                                    a -= g0 * (pb * inv_rho0);
-                                }
-                            }
-                        }
-                        BoundaryModel::MlsBarycentric => {
-                            a -= gb[i] * ki;
-                            for c in bc.range(l) {
-                                let (gk, slot) = (&bc.gk[c], &bc.vslot[c]);
-                                for q in 0..3 {
-                                    let pv = vert_p[slot[q] as usize];
-                                    a -= gk[q] * (pv / rho0);
-                                }
-                            }
-                        }
-                    }
+                    let wall = WallTerms {
+                        model,
+                        rho0,
+                        press,
+                        vert_p,
+                    };
+                    wall.add(&mut a, &mut NoSplit, bc, l, gb[i], ki, rho[i]);
                     *vel = v_adv[i] + a * dt;
                 }
             });
+    }
+
+    /// The pressures the MLS boundary models fit, `p = κ ρ²` (into the scratch `press`), and
+    /// for mls-barycentric the wall vertices' MLS pressures (clamped at zero), of the pressures
+    /// `κ` (the density solver's when `kappa_is_density`, else the divergence solver's).
+    pub(super) fn mls_pressures(&mut self, kappa_is_density: bool) {
+        let f = &self.fluid;
+        let kappa = if kappa_is_density {
+            &f.kappa
+        } else {
+            &f.kappa_v
+        };
+        if self.model != BoundaryModel::Mirror {
+            self.scratch
+                .press
+                .par_iter_mut()
+                .zip(kappa.par_iter().zip(f.rho.par_iter()))
+                .for_each(|(p, (k, r))| *p = k * r * r);
+        }
+        let press = &self.scratch.press;
+        let vx = &mut self.vertices;
+        if self.model == BoundaryModel::MlsBarycentric {
+            let (off, mls) = (&vx.off, &vx.mls);
+            vx.p.par_iter_mut().enumerate().for_each(|(s, p)| {
+                let terms = &mls[off[s] as usize..off[s + 1] as usize];
+                *p = terms
+                    .iter()
+                    .map(|t| t.c * press[t.j as usize])
+                    .sum::<f64>()
+                    .max(0.0);
+            });
+        }
     }
 
     /// Replaces the density solver's warm start by its Shepard average over the fluid
@@ -325,6 +310,113 @@ impl<K: Kernel> Sim<K> {
                 }
             });
         std::mem::swap(&mut f.kappa, &mut self.scratch.kappa_prev);
+    }
+}
+
+/// Where the wall terms of a particle go, besides its acceleration: nowhere in the solves
+/// ([`NoSplit`]), to each contact's solid for the wall forces ([`BySolid`]).
+pub(super) trait Split {
+    /// Whether to split the term of the particle's own pressure (`ρ₀ Σ_T G0` times `κᵢ`) by
+    /// contact; the solves take it as one product.
+    const SPLIT: bool;
+    /// The acceleration `a` that contact `c` (of solid `solid`) gives the particle.
+    fn add(&mut self, solid: u32, a: V2);
+}
+
+/// The solves: the wall terms only accelerate the particle.
+pub(super) struct NoSplit;
+
+impl Split for NoSplit {
+    const SPLIT: bool = false;
+    #[inline(always)]
+    fn add(&mut self, _: u32, _: V2) {}
+}
+
+/// The wall forces: each contact's part of the particle's wall acceleration, by solid.
+pub(super) struct BySolid<'a>(pub &'a mut [V2]);
+
+impl Split for BySolid<'_> {
+    const SPLIT: bool = true;
+    #[inline(always)]
+    fn add(&mut self, solid: u32, a: V2) {
+        self.0[solid as usize] += a;
+    }
+}
+
+/// The pressure terms of the walls (module docs of [`super`], `aᵢᵖ`'s wall part), for each
+/// boundary model: the one implementation the solves and the wall forces share.
+pub(super) struct WallTerms<'a> {
+    pub model: BoundaryModel,
+    pub rho0: f64,
+    /// The particles' pressures (the MLS fits', mls-contact).
+    pub press: &'a [f64],
+    /// The wall vertices' MLS pressures (mls-barycentric).
+    pub vert_p: &'a [f64],
+}
+
+impl WallTerms<'_> {
+    /// Subtracts the wall terms of particle `l` of the contact block `bc` from `a` (in the
+    /// solves' order), each contact's part also to `split`: `gb = ρ₀ Σ_T G0`, `ki = κᵢ`,
+    /// `ri = ρᵢ`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn add<S: Split>(
+        &self,
+        a: &mut V2,
+        split: &mut S,
+        bc: &ContactBlock,
+        l: usize,
+        gb: V2,
+        ki: f64,
+        ri: f64,
+    ) {
+        let rho0 = self.rho0;
+        // The particle's own pressure: κᵢ, or the mirror's κᵢ(1 + ρᵢ²/ρ₀²).
+        let own = match self.model {
+            BoundaryModel::Mirror => ki * (1.0 + ri * ri / (rho0 * rho0)),
+            _ => ki,
+        };
+        *a -= gb * own;
+        let r = bc.range(l);
+        if S::SPLIT {
+            for c in r.clone() {
+                split.add(bc.solid[c], -(bc.g0[c] * rho0) * own);
+            }
+        }
+        match self.model {
+            BoundaryModel::Mirror => {}
+            BoundaryModel::MlsContact => {
+                if !r.is_empty() {
+                    let terms = &bc.plane[bc.plane_off[l] as usize..bc.plane_off[l + 1] as usize];
+                    let mut plane = [0.0; 3];
+                    for t in terms {
+                        let p = self.press[t.j as usize];
+                        plane[0] += t.c[0] * p;
+                        plane[1] += t.c[1] * p;
+                        plane[2] += t.c[2] * p;
+                    }
+                    let inv_rho0 = 1.0 / rho0;
+                    for c in r {
+                        let d = &bc.dq[c];
+                        let pb = (plane[0] + plane[1] * d.x + plane[2] * d.y).max(0.0);
+                        let t = bc.g0[c] * (pb * inv_rho0);
+                        *a -= t;
+                        split.add(bc.solid[c], -t);
+                    }
+                }
+            }
+            BoundaryModel::MlsBarycentric => {
+                for c in r {
+                    let (gk, slot) = (&bc.gk[c], &bc.vslot[c]);
+                    for q in 0..3 {
+                        let pv = self.vert_p[slot[q] as usize];
+                        let t = gk[q] * (pv / rho0);
+                        *a -= t;
+                        split.add(bc.solid[c], -t);
+                    }
+                }
+            }
+        }
     }
 }
 

@@ -6,9 +6,9 @@
 //! map the particle into the body frame with its pose (not the mesh into the world), so the
 //! mesh, its grid and the closest-point tests stay as they are.
 //!
-//! Not modelled yet (no scene needs them): a surface velocity, and the force and torque a solid
-//! receives; those will be summed per solid from the contacts, each of which records its solid
-//! (`contacts.rs`), in the same pass as the wall pressure and friction terms.
+//! Each solid holds the force and torque the fluid exerted on it over the last step (summed
+//! from the contacts, each of which records its solid, with the very terms the particles feel:
+//! `pressure.rs`, `forces/`). Not modelled yet (no scene needs it): a surface velocity.
 
 use crate::boundary::BoundaryMesh;
 use crate::geometry::{self, P2, V2};
@@ -44,6 +44,14 @@ pub struct Solid {
     pub grid: TriangleGrid,
     /// Where it is (the identity: the walls are static).
     pub pose: Pose,
+    /// The point about which [`Solid::torque`] is taken (the scene's `reference`).
+    pub reference: P2,
+    /// The force the fluid exerted on it, averaged over the last step (its impulse over the
+    /// step's `Δt`): pressure (both solves) and wall friction (per unit depth).
+    pub force: V2,
+    /// The torque of that force about [`Solid::reference`], the force on each particle–solid
+    /// pair acting at the particle.
+    pub torque: f64,
 }
 
 impl Solid {
@@ -58,7 +66,7 @@ impl Solid {
             .solids
             .iter()
             .enumerate()
-            .map(|(s, name)| {
+            .map(|(s, spec)| {
                 let own: Vec<usize> = (0..scene.triangles.len())
                     .filter(|&t| scene.triangles[t].solid == s)
                     .collect();
@@ -67,10 +75,13 @@ impl Solid {
                 mesh.surface = own.iter().map(|&t| all.surface[t]).collect();
                 let grid = TriangleGrid::new(cells, &mesh.corners, h);
                 Solid {
-                    name: name.clone(),
+                    name: spec.name.clone(),
                     mesh,
                     grid,
                     pose: Pose::IDENTITY,
+                    reference: spec.reference,
+                    force: V2::zeros(),
+                    torque: 0.0,
                 }
             })
             .collect()
