@@ -32,7 +32,12 @@ struct Run {
     diagnostics: Vec<Diagnostics>,
     /// `wall_forces.csv`: `(t, solid, fx, fy, torque)` rows.
     wall_forces: Vec<(f64, String, f64, f64, f64)>,
+    /// `probes.csv` (when the scene has probes).
+    probes: Vec<ProbeRow>,
 }
+
+/// A row of `probes.csv`: `(t, probe, x, y, (u, v))`, no velocity where no fluid is near.
+type ProbeRow = (f64, String, f64, f64, Option<(f64, f64)>);
 
 /// One run of the scene `name` with the overrides `ov`.
 fn run_once(name: &str, ov: &Overrides) -> Run {
@@ -60,6 +65,19 @@ fn run_once(name: &str, ov: &Overrides) -> Run {
             (num(0), c[1].to_string(), num(2), num(3), num(4))
         })
         .collect();
+    let probes = std::fs::read_to_string(dir.join("probes.csv"))
+        .map(|text| {
+            text.lines()
+                .skip(1)
+                .map(|l| {
+                    let c: Vec<&str> = l.split(',').collect();
+                    let num = |k: usize| c[k].parse::<f64>().unwrap();
+                    let uv = (!c[5].is_empty()).then(|| (num(5), num(6)));
+                    (num(0), c[1].to_string(), num(3), num(4), uv)
+                })
+                .collect()
+        })
+        .unwrap_or_default();
     let _ = std::fs::remove_dir_all(&dir);
     Run {
         summary,
@@ -67,6 +85,7 @@ fn run_once(name: &str, ov: &Overrides) -> Run {
         state,
         diagnostics,
         wall_forces,
+        probes,
     }
 }
 
@@ -201,6 +220,69 @@ fn hydrostatic_walls_carry_the_weight() {
     assert!(
         (torque - expected).abs() <= 0.03 * expected.abs(),
         "torque {torque} vs {expected}"
+    );
+}
+
+/// The lid-driven cavity at Re = 100 against Ghia, Ghia & Shin (1982), Tables I and II: `u`
+/// along the vertical centreline and `v` along the horizontal one at the end of the quick run
+/// (10 L/U), the probes interpolated linearly to the table's points in [0.1, 0.9]. Measured:
+/// within 0.07 (u) and 0.03 (v) of the table at this resolution (25 × 25 particles), 0.043 and
+/// 0.021 at the scene's own (50 × 50). The lid's drag on the fluid is pushed back on the lid.
+#[test]
+fn the_cavity_follows_ghia_ghia_and_shin() {
+    let run = quick("cavity-100", None);
+    assert_eq!(run.summary.status, "ok");
+    let (u_table, v_table) = sim::analytic_flows::ghia_centrelines(100).unwrap();
+    let end = run.probes.iter().map(|r| r.0).fold(0.0, f64::max);
+    assert!(
+        end >= run.scene.end_time - 1e-9,
+        "the last probe row at {end}"
+    );
+    let profile = |probe: &str, along_y: bool| -> Vec<(f64, f64)> {
+        let mut p: Vec<(f64, f64)> = run
+            .probes
+            .iter()
+            .filter(|r| r.0 == end && r.1 == probe)
+            .filter_map(|r| {
+                let (u, v) = r.4?;
+                Some(if along_y { (r.3, u) } else { (r.2, v) })
+            })
+            .collect();
+        p.sort_by(|a, b| a.0.total_cmp(&b.0));
+        p
+    };
+    let interp = |p: &[(f64, f64)], s: f64| -> f64 {
+        let k = p
+            .windows(2)
+            .position(|w| w[0].0 <= s && s <= w[1].0)
+            .unwrap();
+        let (a, b) = (p[k], p[k + 1]);
+        a.1 + (s - a.0) / (b.0 - a.0) * (b.1 - a.1)
+    };
+    let worst = |p: &[(f64, f64)], table: &sim::analytic_flows::Centreline| {
+        table
+            .coordinate
+            .iter()
+            .zip(&table.velocity)
+            .filter(|(s, _)| (0.1..=0.9).contains(*s))
+            .map(|(s, want)| (interp(p, *s) - want).abs())
+            .fold(0.0, f64::max)
+    };
+    let (u, v) = (profile("vertical", true), profile("horizontal", false));
+    assert!(u.len() >= 15 && v.len() >= 15, "{} {}", u.len(), v.len());
+    let (du, dv) = (worst(&u, &u_table), worst(&v, &v_table));
+    assert!(du <= 0.1, "u on x = 1/2: {du} from Ghia et al.");
+    assert!(dv <= 0.05, "v on y = 1/2: {dv} from Ghia et al.");
+    // The primary vortex turns clockwise: backflow at the centre.
+    assert!(interp(&u, 0.5) < -0.1);
+    let late: Vec<_> = run
+        .wall_forces
+        .iter()
+        .filter(|r| r.1 == "lid" && r.0 >= 5.0)
+        .collect();
+    assert!(
+        !late.is_empty() && late.iter().all(|r| r.2 < 0.0),
+        "{late:?}"
     );
 }
 

@@ -250,3 +250,40 @@ fn a_solid_s_torque_reference_defaults_to_the_origin_and_must_be_finite() {
         );
     }
 }
+
+#[test]
+fn a_solid_s_surface_velocity_is_a_translation_and_a_rotation_about_a_given_centre() {
+    let s = parse(GOOD).unwrap();
+    assert!(!s.solids[0].velocity.moving());
+    let lid =
+        "name = \"floor\"\nvelocity = [1.0, 0.0]\nangular_velocity = 2.0\ncentre = [0.5, 0.0]";
+    let s = parse(&GOOD.replacen("name = \"floor\"", lid, 1)).unwrap();
+    let v = s.solids[0].velocity;
+    assert!(v.moving() && v.rotating());
+    // V + ω × (x − c) at (0.5, 1): (1, 0) + 2 (−1, 0).
+    let at = v.at(sim::geometry::P2::new(0.5, 1.0));
+    assert_eq!((at.x, at.y), (-1.0, 0.0));
+    let line = line_of(GOOD, "name = \"floor\"") + 1;
+    for (keys, message) in [
+        (
+            "angular_velocity = 2.0",
+            "boundary `floor`: angular_velocity needs the centre of the rotation, centre = [x, y]",
+        ),
+        (
+            "centre = [0.5, 0.0]",
+            "boundary `floor`: centre is the centre of angular_velocity, which is not given",
+        ),
+        (
+            "velocity = [nan, 0.0]",
+            "boundary `floor`: velocity must be finite numbers",
+        ),
+        (
+            "angular_velocity = inf\ncentre = [0.0, 0.0]",
+            "boundary `floor`: angular_velocity must be finite",
+        ),
+    ] {
+        let e = bad("name = \"floor\"", &format!("name = \"floor\"\n{keys}"));
+        assert!(e.message.contains(message), "{e}");
+        assert_eq!(e.location.map(|l| l.0), Some(line), "{e}");
+    }
+}

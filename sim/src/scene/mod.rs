@@ -35,7 +35,7 @@ mod solver;
 pub use dam_break::DamBreak;
 pub use physics::{not_compact, scene_kernel, BoundaryModel, KernelChoice};
 pub use probes::Probe;
-pub use solids::{BoundaryTriangle, SolidSpec};
+pub use solids::{BoundaryTriangle, SolidSpec, SurfaceVelocity};
 pub use solver::SolverParams;
 
 /// The built-in scenes, by name, as shipped in `scenes/`.
@@ -45,6 +45,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../scenes/hydrostatic.toml"),
     ),
     ("dam-break", include_str!("../../../scenes/dam-break.toml")),
+    (
+        "cavity-100",
+        include_str!("../../../scenes/cavity-100.toml"),
+    ),
     ("corner-30", include_str!("../../../scenes/corner-30.toml")),
     ("corner-45", include_str!("../../../scenes/corner-45.toml")),
     ("corner-60", include_str!("../../../scenes/corner-60.toml")),

@@ -6,9 +6,9 @@ use std::ops::Range;
 use serde::Deserialize;
 use toml::Spanned;
 
-use crate::geometry::{self, P2};
+use crate::geometry::{self, P2, V2};
 
-use super::{closed_ring, positive, BoundaryModel, Ctx, Overrides, SceneError};
+use super::{closed_ring, finite_pt, positive, BoundaryModel, Ctx, Overrides, SceneError};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -21,6 +21,55 @@ pub(super) struct BoundaryFile {
     /// The point about which `wall_forces.csv` reports the solid's torque (default the
     /// origin).
     pub reference: Option<Spanned<[f64; 2]>>,
+    /// The surface velocity's translation part (default zero).
+    pub velocity: Option<Spanned<[f64; 2]>>,
+    /// The surface velocity's rotation rate ω (rad/s, counter-clockwise), about `centre`.
+    pub angular_velocity: Option<Spanned<f64>>,
+    /// The centre of that rotation (required with `angular_velocity`).
+    pub centre: Option<Spanned<[f64; 2]>>,
+}
+
+/// The velocity of a solid's surface, `v_b(x) = V + ω × (x − c)`: zero (a no-slip wall, the
+/// default), a constant one (a lid sliding along itself), or a rigid rotation about a point
+/// (a rotating cylinder). The geometry does not move: the velocity is the wall's boundary
+/// condition. Linear in `x`, so its values at a triangle's vertices represent it exactly over
+/// the triangle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfaceVelocity {
+    /// The translation `V`.
+    pub v: V2,
+    /// The rotation rate `ω`.
+    pub omega: f64,
+    /// The centre `c` of the rotation.
+    pub centre: P2,
+}
+
+impl SurfaceVelocity {
+    /// A wall at rest.
+    pub const ZERO: SurfaceVelocity = SurfaceVelocity {
+        v: V2::new(0.0, 0.0),
+        omega: 0.0,
+        centre: P2::new(0.0, 0.0),
+    };
+
+    /// `V + ω × (x − c)`.
+    #[inline]
+    pub fn at(&self, x: P2) -> V2 {
+        let r = x - self.centre;
+        self.v + V2::new(-r.y, r.x) * self.omega
+    }
+
+    /// Whether the surface moves.
+    #[inline]
+    pub fn moving(&self) -> bool {
+        self.v != V2::zeros() || self.omega != 0.0
+    }
+
+    /// Whether it rotates (varies along the wall).
+    #[inline]
+    pub fn rotating(&self) -> bool {
+        self.omega != 0.0
+    }
 }
 
 /// A boundary solid as the scene declares it.
@@ -30,6 +79,8 @@ pub struct SolidSpec {
     pub name: String,
     /// The point about which its torque is reported (`reference`, default the origin).
     pub reference: P2,
+    /// Its surface velocity (`velocity`, `angular_velocity` about `centre`; default zero).
+    pub velocity: SurfaceVelocity,
 }
 
 /// A boundary triangle with its origin.
@@ -142,19 +193,44 @@ pub(super) fn solids(
                 ));
             }
         }
-        let reference = match &b.reference {
-            None => P2::origin(),
-            Some(r) => {
-                let [x, y] = *r.get_ref();
-                if !(x.is_finite() && y.is_finite()) {
-                    return Err(c.err(r.span(), format!("{what}: reference must be finite")));
-                }
-                P2::new(x, y)
+        let point = |key: &str, p: &Option<Spanned<[f64; 2]>>| {
+            p.as_ref()
+                .map(|p| finite_pt(c, p, &format!("{what}: {key}")))
+                .transpose()
+        };
+        let reference = point("reference", &b.reference)?.unwrap_or_else(P2::origin);
+        let v = point("velocity", &b.velocity)?.map_or(V2::zeros(), |p| p.coords);
+        let centre = point("centre", &b.centre)?;
+        let omega = match &b.angular_velocity {
+            None => 0.0,
+            Some(w) if w.get_ref().is_finite() => *w.get_ref(),
+            Some(w) => {
+                return Err(c.err(w.span(), format!("{what}: angular_velocity must be finite")))
             }
+        };
+        let centre = match (&b.angular_velocity, centre) {
+            (Some(_), Some(p)) => p,
+            (Some(w), None) => {
+                return Err(c.err(
+                    w.span(),
+                    format!(
+                    "{what}: angular_velocity needs the centre of the rotation, centre = [x, y]"
+                ),
+                ))
+            }
+            (None, Some(_)) => {
+                let span = b.centre.as_ref().map_or(0..0, |p| p.span());
+                return Err(c.err(
+                    span,
+                    format!("{what}: centre is the centre of angular_velocity, which is not given"),
+                ));
+            }
+            (None, None) => P2::origin(),
         };
         solids.push(SolidSpec {
             name: label,
             reference,
+            velocity: SurfaceVelocity { v, omega, centre },
         });
     }
     // Boundary polygons must not overlap each other.

@@ -23,9 +23,30 @@ pub struct WallSums {
     pub dir: Vec<V2>,
     /// The solid of that closest point (0 without a wall).
     pub solid: Vec<u32>,
+    /// `ρ₀ Σ_T ∫_T v_b·∇W`: the walls' surface velocities in the continuity equation (zero
+    /// where every wall is at rest), exact for the rigid-motion velocities, which are linear
+    /// over each triangle (`ρ₀ Σ_T Σₖ Gₖ·v_b(xₖ)`, or `ρ₀ G0·V` for a constant one).
+    pub vb: Vec<f64>,
 }
 
 impl WallSums {
+    /// The surface velocity of the wall at particle `i`'s closest wall point (`xi` its
+    /// position): what the friction and the contact condition take its velocity relative to.
+    /// Zero without a wall, or where that wall is at rest.
+    #[inline]
+    pub fn velocity_at(&self, solids: &[super::Solid], i: usize, xi: P2) -> V2 {
+        let d = self.dist[i];
+        if !d.is_finite() {
+            return V2::zeros();
+        }
+        let surface = &solids[self.solid[i] as usize].velocity;
+        if surface.moving() {
+            surface.at(xi + self.dir[i] * d)
+        } else {
+            V2::zeros()
+        }
+    }
+
     /// No wall near any of `n` particles.
     pub fn new(n: usize) -> WallSums {
         WallSums {
@@ -34,6 +55,7 @@ impl WallSums {
             dist: vec![f64::INFINITY; n],
             dir: vec![V2::zeros(); n],
             solid: vec![0; n],
+            vb: vec![0.0; n],
         }
     }
 }
@@ -87,6 +109,7 @@ impl<K: Kernel> Sim<K> {
         let precision = self.precision;
         let x = &self.fluid.x;
         let solids = &self.solids;
+        let rotating = solids.iter().any(|s| s.velocity.rotating());
         let wall = &mut self.wall;
         self.contacts
             .par_iter_mut()
@@ -95,8 +118,9 @@ impl<K: Kernel> Sim<K> {
             .zip(wall.dist.par_chunks_mut(BLOCK))
             .zip(wall.dir.par_chunks_mut(BLOCK))
             .zip(wall.solid.par_chunks_mut(BLOCK))
+            .zip(wall.vb.par_chunks_mut(BLOCK))
             .enumerate()
-            .for_each(|(b, (((((bc, gb), m0b), wd), wdir), wsolid))| {
+            .for_each(|(b, ((((((bc, gb), m0b), wd), wdir), wsolid), wvb))| {
                 bc.off.clear();
                 bc.solid.clear();
                 bc.tri.clear();
@@ -142,17 +166,20 @@ impl<K: Kernel> Sim<K> {
                 // Their integrals at once (four pairs in the SIMD lanes where the kernel and
                 // precision allow; the same numbers as pair by pair): only the terms the model
                 // needs.
-                let barycentric = model == BoundaryModel::MlsBarycentric;
+                // (A rotating wall's velocity term needs the barycentric gradients too.)
+                let barycentric = model == BoundaryModel::MlsBarycentric || rotating;
                 if barycentric {
                     integrals::integrate_many::<K>(&bc.pairs, precision, &mut bc.full);
                 } else {
                     integrals::value_and_gradient_many::<K>(&bc.pairs, precision, &mut bc.vg);
                 }
                 let mut c = 0;
-                for (l, (gb, m0b)) in gb.iter_mut().zip(m0b.iter_mut()).enumerate() {
+                let sums = gb.iter_mut().zip(m0b.iter_mut()).zip(wvb.iter_mut());
+                for (l, ((gb, m0b), wvb)) in sums.enumerate() {
                     bc.off.push(bc.tri.len() as u32);
                     let mut m0 = 0.0;
                     let mut g0 = V2::zeros();
+                    let mut vb = 0.0;
                     while c < bc.contact.len() && bc.contact[c].0 as usize == l {
                         let (_, s, t, q) = bc.contact[c];
                         // Errors only come from non-finite input, which the step checks
@@ -171,17 +198,29 @@ impl<K: Kernel> Sim<K> {
                         };
                         m0 += tm0;
                         g0 += tg0;
+                        let surface = &solids[s as usize].velocity;
+                        match gk {
+                            Some(gk) if surface.rotating() => {
+                                let corners = &solids[s as usize].mesh.corners[t as usize];
+                                for k in 0..3 {
+                                    vb += gk[k].dot(&surface.at(corners[k]));
+                                }
+                            }
+                            _ if surface.moving() => vb += tg0.dot(&surface.v),
+                            _ => {}
+                        }
                         // (Every model: the wall forces split the pressure terms by solid.)
                         bc.solid.push(s);
                         bc.tri.push(t);
                         bc.g0.push(tg0);
                         bc.closest.push(q);
-                        if let Some(gk) = gk {
+                        if let (Some(gk), BoundaryModel::MlsBarycentric) = (gk, model) {
                             bc.gk.push(gk);
                         }
                     }
                     *gb = g0 * rho0;
                     *m0b = m0;
+                    *wvb = vb * rho0;
                 }
                 bc.off.push(bc.tri.len() as u32);
             });
@@ -202,15 +241,18 @@ impl<K: Kernel> Sim<K> {
     /// particles it slowed.
     pub(super) fn contact_condition(&mut self, dt: f64) -> usize {
         let d_min = 0.25 * self.dx;
+        let (x, wall, solids) = (&self.fluid.x, &self.wall, &self.solids);
         self.fluid
             .v
             .par_iter_mut()
-            .zip(self.wall.dist.par_iter().zip(self.wall.dir.par_iter()))
-            .map(|(v, (d, n))| {
+            .enumerate()
+            .map(|(i, v)| {
+                let (d, n) = (&wall.dist[i], &wall.dir[i]);
                 if !d.is_finite() || *d == 0.0 {
                     return 0;
                 }
-                let vn = v.dot(n);
+                // (Relative to a moving wall; `v − 0` for one at rest.)
+                let vn = (*v - wall.velocity_at(solids, i, x[i])).dot(n);
                 let allowed = ((d - d_min) / dt).max(0.0);
                 if vn > allowed {
                     *v -= n * (vn - allowed);
@@ -245,5 +287,86 @@ impl<K: Kernel> Sim<K> {
                 1
             })
             .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::Sim;
+    use crate::scene::{Overrides, Scene};
+    use integrals::kernels::Wendland4;
+
+    /// Water around a square post that spins about its centre and slides, in a tank at rest.
+    const SCENE: &str = r#"
+name = "spinning post"
+[domain]
+min = [-0.15, -0.15]
+max = [1.15, 1.25]
+[fluid]
+spacing = 0.05
+rest_density = 1000.0
+[[fluid.blocks]]
+min = [0.0, 0.0]
+max = [1.0, 0.35]
+[[fluid.blocks]]
+min = [0.0, 0.65]
+max = [1.0, 1.0]
+[[fluid.blocks]]
+min = [0.0, 0.35]
+max = [0.35, 0.65]
+[[boundaries]]
+name = "box"
+polygon = [[-0.1, 1.1], [-0.1, -0.1], [1.1, -0.1], [1.1, 1.1], [1.0, 1.1], [1.0, 0.0], [0.0, 0.0], [0.0, 1.1], [-0.1, 1.1]]
+[[boundaries]]
+name = "post"
+polygon = [[0.4, 0.4], [0.6, 0.4], [0.6, 0.6], [0.4, 0.6], [0.4, 0.4]]
+velocity = [0.3, -0.1]
+angular_velocity = 2.0
+centre = [0.5, 0.5]
+[physics]
+kernel = "wendland4"
+gravity = [0.0, 0.0]
+boundary_model = "mls-contact"
+[run]
+end_time = 0.1
+output_interval = 0.05
+"#;
+
+    /// The walls' velocity term `ρ₀ Σ_T ∫_T v_b·∇W` of every particle against an independent
+    /// evaluation: the reference quadrature's barycentric gradient weights of each triangle of
+    /// the spinning post, dotted with the post's velocity at the vertices (exact for a velocity
+    /// linear in position), and zero from the box at rest.
+    #[test]
+    fn the_wall_velocity_term_is_the_integral_of_the_surface_velocity() {
+        let scene = Scene::parse(SCENE, "post.toml", &Overrides::default()).unwrap();
+        let sim = Sim::<Wendland4>::new(&scene);
+        let post = &sim.solids[1];
+        assert!(post.velocity.rotating());
+        let mut checked = 0;
+        for (i, x) in sim.fluid.x.iter().enumerate() {
+            let mut want = 0.0;
+            let mut scale = 0.0;
+            for c in &post.mesh.corners {
+                let tri = integrals::Triangle::new(c[0], c[1], c[2]);
+                let r =
+                    integrals::quadrature::integrate::<Wendland4>(&tri, *x, sim.h, 1e-12).unwrap();
+                for (k, g) in r.gradient_weights().iter().enumerate() {
+                    let term = g.dot(&post.velocity.at(c[k]));
+                    want += term;
+                    scale += term.abs();
+                }
+            }
+            let (want, scale) = (want * sim.rho0, scale * sim.rho0);
+            let got = sim.wall.vb[i];
+            // (The simulator runs `Precision::Fast`, within about 1e-13 h·G of the exact values,
+            // and the quadrature is converged to 1e-12: a wrong triangle, sign or factor would
+            // be off by the term's own size.)
+            assert!(
+                (got - want).abs() <= 1e-6 * scale.max(1e-300),
+                "particle {i} at {x:?}: {got} vs {want}"
+            );
+            checked += usize::from(scale > 0.0);
+        }
+        assert!(checked > 20, "{checked} particles near the post");
     }
 }

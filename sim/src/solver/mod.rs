@@ -172,8 +172,10 @@ pub struct Sim<K: Kernel> {
     pub forces: Forces,
     /// The density and divergence solvers' settings and state.
     pub pressure: PressureSolver,
-    /// Velocity scale `√(2 g H)` used to detect a CFL collapse.
+    /// Velocity scale used to detect a CFL collapse: `√(2 g H)`, or the walls' surface speed.
     pub v_ref: f64,
+    /// The largest surface speed of the walls ([`Solid::surface_speed`]).
+    pub wall_speed: f64,
     /// Velocities are damped for `t < settle_time` (see [`Scene::settle_time`]).
     settle_time: f64,
 
@@ -213,8 +215,10 @@ impl<K: Kernel> Sim<K> {
         let g = scene.gravity.norm();
         let (plo, phi) = geometry::bbox(&scene.particles);
         let height = (phi.y - plo.y).max(phi.x - plo.x).max(dx);
+        let wall_speed = solids.iter().map(Solid::surface_speed).fold(0.0, f64::max);
         let v_ref = (2.0 * g * height)
             .sqrt()
+            .max(wall_speed)
             .max(scene.solver.cfl * dx / scene.solver.max_dt);
         let vertices = Vertices::new(&solids);
         let mut sim = Sim {
@@ -233,6 +237,7 @@ impl<K: Kernel> Sim<K> {
             forces: Forces::new(scene),
             pressure: PressureSolver::new(scene.solver),
             v_ref,
+            wall_speed,
             settle_time: scene.settle_time,
             grid: ParticleGrid::new(Cells::new(lo, hi, h / ParticleGrid::REACH as f64)),
             nb: vec![NbBlock::default(); n.div_ceil(BLOCK)],
@@ -294,7 +299,9 @@ impl<K: Kernel> Sim<K> {
         r.mls += (t4 - t3).as_secs_f64();
     }
 
-    /// The CFL time step: `Δt = cfl · Δx / max|v|`, at most `max_dt`.
+    /// The CFL time step: `Δt = cfl · Δx / max|v|`, at most `max_dt`, with `max|v|` over the
+    /// particles and the walls' surfaces (a lid drives the fluid at rest from the first step);
+    /// and that largest speed.
     pub fn cfl_dt(&self) -> (f64, f64) {
         let vmax = self
             .fluid
@@ -302,7 +309,8 @@ impl<K: Kernel> Sim<K> {
             .par_iter()
             .map(|v| v.norm_squared())
             .reduce(|| 0.0, f64::max)
-            .sqrt();
+            .sqrt()
+            .max(self.wall_speed);
         let params = &self.pressure.params;
         let dt = if vmax > 0.0 {
             (params.cfl * self.dx / vmax).min(params.max_dt)

@@ -189,16 +189,17 @@ impl<K: Kernel> Sim<K> {
         let rho0 = self.rho0;
         let f = &self.fluid;
         let rho = &f.rho;
-        let (v, gb, nb, src) = (&f.v, &self.wall.gb, &self.nb, &mut self.scratch.src);
+        let (v, nb, src) = (&f.v, &self.nb, &mut self.scratch.src);
+        let walls = (&self.wall.gb[..], &self.wall.vb[..]);
         match solve {
             Solve::Density { static_share } => {
-                density_rate(v, gb, nb, &f.kappa, src, |i, d| {
+                density_rate(v, walls, nb, &f.kappa, src, |i, d| {
                     static_error(rho[i], rho0) * static_share + dt * d
                 }) / rho0
             }
             Solve::Divergence => {
                 let inv_dt = 1.0 / dt;
-                density_rate(v, gb, nb, &f.kappa_v, src, |i, d| {
+                density_rate(v, walls, nb, &f.kappa_v, src, |i, d| {
                     d - (rho0 - rho[i]).max(0.0) * inv_dt
                 }) * dt
                     / rho0
@@ -420,12 +421,13 @@ impl WallTerms<'_> {
     }
 }
 
-/// `Dρ/Dt` of every particle for the velocities `v`, turned into the solver's source by
-/// `source(i, Dρᵢ/Dt)` into `src`; returns the mean residual of the complementarity problem
-/// with the pressures `kappa`: `|source|` where `κ > 0`, `max(source, 0)` where `κ = 0`.
+/// `Dρ/Dt` of every particle for the velocities `v` (the walls' terms `ρ₀ Σ_T G0·vᵢ − ρ₀ Σ_T
+/// ∫_T v_b·∇W` from `(gb, vb)`), turned into the solver's source by `source(i, Dρᵢ/Dt)` into
+/// `src`; returns the mean residual of the complementarity problem with the pressures
+/// `kappa`: `|source|` where `κ > 0`, `max(source, 0)` where `κ = 0`.
 fn density_rate(
     v: &[V2],
-    gb: &[V2],
+    (gb, vb): (&[V2], &[f64]),
     nb: &[NbBlock],
     kappa: &[f64],
     src: &mut [f64],
@@ -445,7 +447,8 @@ fn density_rate(
                 for (&j, mg) in blk.j[r.clone()].iter().zip(&blk.mg[r]) {
                     d += (vi - v[j as usize]).dot(mg);
                 }
-                let src = source(i, d + gb[i].dot(&vi));
+                // (`− vb` is `− 0` for walls at rest: the same bits.)
+                let src = source(i, d + gb[i].dot(&vi) - vb[i]);
                 *s = src;
                 res += if kappa[i] > 0.0 {
                     src.abs()

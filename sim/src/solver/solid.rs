@@ -8,12 +8,13 @@
 //!
 //! Each solid holds the force and torque the fluid exerted on it over the last step (summed
 //! from the contacts, each of which records its solid, with the very terms the particles feel:
-//! `pressure.rs`, `forces/`). Not modelled yet (no scene needs it): a surface velocity.
+//! `pressure.rs`, `forces/`), and its surface velocity (a lid, a rotating cylinder: the
+//! geometry stays where it is), which the divergence and friction terms see.
 
 use crate::boundary::BoundaryMesh;
 use crate::geometry::{self, P2, V2};
 use crate::grid::{Cells, TriangleGrid};
-use crate::scene::Scene;
+use crate::scene::{Scene, SurfaceVelocity};
 
 /// Where a solid is: `x_world = R(angle) x_solid + translation`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -52,9 +53,27 @@ pub struct Solid {
     /// The torque of that force about [`Solid::reference`], the force on each particle–solid
     /// pair acting at the particle.
     pub torque: f64,
+    /// The velocity of its surface (zero: a wall at rest).
+    pub velocity: SurfaceVelocity,
 }
 
 impl Solid {
+    /// The largest speed of its surface: `|V| + |ω| max |x − c|` over its vertices.
+    pub fn surface_speed(&self) -> f64 {
+        let v = &self.velocity;
+        if !v.moving() {
+            return 0.0;
+        }
+        let reach = self
+            .mesh
+            .corners
+            .iter()
+            .flatten()
+            .map(|p| (p - v.centre).norm())
+            .fold(0.0, f64::max);
+        v.v.norm() + v.omega.abs() * reach
+    }
+
     /// The solids of a scene, in its order, over the cells `cells` of the particle domain.
     ///
     /// Each solid keeps the scene's order of its triangles, and the scene lists the solids' in
@@ -80,6 +99,7 @@ impl Solid {
                     grid,
                     pose: Pose::IDENTITY,
                     reference: spec.reference,
+                    velocity: spec.velocity,
                     force: V2::zeros(),
                     torque: 0.0,
                 }

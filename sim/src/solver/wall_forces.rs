@@ -104,7 +104,8 @@ impl<K: Kernel> Sim<K> {
                 |mut loads, i| {
                     if w.dist[i].is_finite() {
                         let mut a = V2::zeros();
-                        friction.add(&mut a, f.v[i], w.gb[i] / self.rho0, w.dist[i], h2, dt);
+                        let slip = f.v[i] - w.velocity_at(&self.solids, i, f.x[i]);
+                        friction.add(&mut a, slip, w.gb[i] / self.rho0, w.dist[i], h2, dt);
                         let s = w.solid[i] as usize;
                         let fs = -(a * f.mass[i]);
                         loads[s].0 += fs;

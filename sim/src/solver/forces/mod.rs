@@ -64,7 +64,8 @@ impl<K: Kernel> Sim<K> {
         } = self.forces;
         let f = &self.fluid;
         let (x, v, rho) = (&f.x, &f.v, &f.rho);
-        let (gb, wd) = (&self.wall.gb, &self.wall.dist);
+        let (wall, solids) = (&self.wall, &self.solids);
+        let (gb, wd) = (&wall.gb, &wall.dist);
         let rho0 = self.rho0;
         let nb = &self.nb;
         self.scratch
@@ -80,7 +81,8 @@ impl<K: Kernel> Sim<K> {
                         ai += viscosity.accel(i, blk.range(l), blk, x, v, rho, h2);
                     }
                     if wall_friction.active() && wd[i].is_finite() {
-                        wall_friction.add(&mut ai, v[i], gb[i] / rho0, wd[i], h2, dt);
+                        let slip = v[i] - wall.velocity_at(solids, i, x[i]);
+                        wall_friction.add(&mut ai, slip, gb[i] / rho0, wd[i], h2, dt);
                     }
                     *a = ai;
                 }
