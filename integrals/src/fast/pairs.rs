@@ -262,7 +262,7 @@ fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
         [zero; 3]
     };
     // Edge `k` of the four pairs: its chord's sums and angle, for the assembly.
-    let c: [ChordTerms<F4>; 3] = std::array::from_fn(|k| {
+    let edge = |k: usize| {
         let n = (k + 1) % 3;
         let e = &g.e[k];
         let (d, a, b, lv) = ch[k];
@@ -278,7 +278,8 @@ fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
             y: d * (b - a),
             x: lv.select(d * d + a * b, one),
         }
-    });
+    };
+    let c: [ChordTerms<F4>; 3] = [edge(0), edge(1), edge(2)];
     let whole = ra2[0].simd_le(one) & ra2[1].simd_le(one) & ra2[2].simd_le(one);
     // (`oriented` by the scaled area's sign: the same.)
     let angles = (!whole & live).any();
