@@ -493,7 +493,13 @@ fn chords<P: Piece, const TM: u8>(g: &EdgeLanes, corners: &Corners, area2: Real,
     let (s0, s1, r, rb, ra2) = (g.s0 * ib, g.s1 * ib, g.r * ib, g.rb * ib, g.ra2 * (ib * ib));
     let one = F4::splat(1.0);
     let (d, a, b, live) = chord(cr, l2, il, s0, s1);
-    let live_any = live.to_bitmask() & 7 != 0;
+    if live.to_bitmask() & 7 == 0 {
+        // (No chord: the decision needs neither the direct forms' test nor the lines'.)
+        return Fast::of(
+            Status::decide(false, true, false, cross_in, false),
+            *corners,
+        );
+    }
     let (l2a, ra2a) = (l2.to_array(), ra2.to_array());
     let direct = needs_direct_forms::<Real>(
         hi(hi(l2a[0], l2a[1]), l2a[2]) * (ib * ib),
@@ -501,7 +507,7 @@ fn chords<P: Piece, const TM: u8>(g: &EdgeLanes, corners: &Corners, area2: Real,
         area2,
     );
     let on_line = (live & on_edge_line(cr, l2)).any();
-    match Status::decide(false, true, live_any, cross_in, direct | on_line) {
+    match Status::decide(false, true, true, cross_in, direct | on_line) {
         Status::Edges => {}
         Status::Fallback if !direct && P::WHOLE => {
             // The particle on an edge's line across the support: the Φ form.
