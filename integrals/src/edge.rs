@@ -104,16 +104,22 @@ pub struct Primitives<T> {
     pub g1: [T; 3],
 }
 
-impl<T: Scalar> Primitives<T> {
-    /// All zero.
-    pub(crate) fn zero() -> Self {
-        let z = T::from_f64(0.0);
+impl<T: Copy> Primitives<T> {
+    /// Every component `z` (a zero of any scalar or lane type).
+    pub(crate) fn splat(z: T) -> Self {
         Primitives {
             m0: z,
             m1: [z; 2],
             g0: [z; 2],
             g1: [z; 3],
         }
+    }
+}
+
+impl<T: Scalar> Primitives<T> {
+    /// All zero.
+    pub(crate) fn zero() -> Self {
+        Self::splat(T::from_f64(0.0))
     }
 
     /// The primitives of the whole support disc, exactly: `M0 = 1`, `M1 = 0`, `G0 = 0`,

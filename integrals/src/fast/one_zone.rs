@@ -625,9 +625,7 @@ pub(super) fn assemble<P: Piece, const TM: u8, L: Lane>(
     let flip = |v: L| L::select(neg, -v, v);
     let mut out = Primitives {
         m0: flip(m0),
-        m1: [zero; 2],
-        g0: [zero; 2],
-        g1: [zero; 3],
+        ..Primitives::splat(zero)
     };
     // Into the plane's frame: e = w/|w|, ν = (e_y, −e_x).
     if terms.m1 {

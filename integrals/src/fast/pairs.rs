@@ -237,12 +237,7 @@ fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
         fall |= c.3 & on_edge_line(e.cr * ib, e.l2);
     }
     let mut out = PartLanes {
-        p: Primitives {
-            m0: zero,
-            m1: [zero; 2],
-            g0: [zero; 2],
-            g1: [zero; 3],
-        },
+        p: Primitives::splat(zero),
         live,
         fall,
         b,
@@ -307,13 +302,7 @@ pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
     let mut fall = outer.fall;
     if !whole && (outer.live & g.ok & !g.beyond).any() {
         // `fast_in_parts`: the sum from zero, the outer part (`b = 1`), then the inner ones.
-        let zero = F4::splat(0.0);
-        let mut sum = Primitives {
-            m0: zero,
-            m1: [zero; 2],
-            g0: [zero; 2],
-            g1: [zero; 3],
-        };
+        let mut sum = Primitives::splat(F4::splat(0.0));
         let mut add = |q: &PartLanes| {
             add_part(&mut sum, &q.p, q.b, q.f1, q.live, !q.live & g.cross_in);
             fall |= q.live & q.fall;
