@@ -339,13 +339,7 @@ fn dam_break_energy_does_not_grow() {
 /// The corner scenes with their own model, through the impact on the corner.
 #[test]
 fn corners_have_no_penetrations() {
-    for c in [
-        "corner-30",
-        "corner-45",
-        "corner-60",
-        "corner-90",
-        "corner-120",
-    ] {
+    for c in sim::validate::CORNER_SCENES {
         let run = quick(c, None);
         assert_eq!(run.summary.penetrations, 0, "{c}");
         assert_eq!(run.summary.status, "ok", "{c}");

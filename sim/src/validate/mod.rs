@@ -84,6 +84,16 @@ fn out_err(e: impl std::fmt::Display) -> ValidateError {
     ValidateError::Output(e.to_string())
 }
 
+/// The built-in corner scenes (a column falling into a wedge of each angle), in the order the
+/// validation runs and reports them.
+pub const CORNER_SCENES: [&str; 5] = [
+    "corner-30",
+    "corner-45",
+    "corner-60",
+    "corner-90",
+    "corner-120",
+];
+
 /// Runs the validation scenes and writes the figures and `results.json` / `results.md`.
 pub fn validate(opts: &ValidateOptions) -> Result<Vec<Entry>, ValidateError> {
     fs::create_dir_all(&opts.out).map_err(out_err)?;
@@ -91,13 +101,7 @@ pub fn validate(opts: &ValidateOptions) -> Result<Vec<Entry>, ValidateError> {
     let q = if opts.quick { " --quick" } else { "" };
     let mut jobs: Vec<(String, Option<BoundaryModel>)> =
         vec![("hydrostatic".into(), None), ("dam-break".into(), None)];
-    for c in [
-        "corner-30",
-        "corner-45",
-        "corner-60",
-        "corner-90",
-        "corner-120",
-    ] {
+    for c in CORNER_SCENES {
         if opts.all_models {
             for m in BoundaryModel::ALL {
                 jobs.push((c.into(), Some(m)));
