@@ -108,6 +108,7 @@ pub(crate) fn dist2_to_segment(p: [Real; 2], w: [Real; 2]) -> Real {
 /// let q = closest_on_segment(Point2::new(0.5, 2.0), Point2::new(0.0, 0.0), Point2::new(1.0, 0.0));
 /// assert_eq!(q, Point2::new(0.5, 0.0));
 /// ```
+#[inline]
 pub fn closest_on_segment(x: Point, a: Point, b: Point) -> Point {
     let w = [b.x - a.x, b.y - a.y];
     let t = segment_parameter([a.x - x.x, a.y - x.y], w);
