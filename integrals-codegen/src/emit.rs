@@ -54,8 +54,8 @@ fn coeff(x: &Q, over_pi: bool) -> f64 {
     v.unwrap_or(f64::INFINITY)
 }
 
-/// `x` (or `x/π`) as `T::c(hi, lo)`: the nearest `f64`, plus the nearest `f64` to the rest.
-fn coef_t(x: &Q, over_pi: bool) -> TokenStream {
+/// `x` (or `x/π`) as `(hi, lo)`: the nearest `f64`, plus the nearest `f64` to the rest.
+fn hi_lo(x: &Q, over_pi: bool) -> (f64, f64) {
     let exact = if over_pi { x / pi_approx() } else { x.clone() };
     let hi = to_f64(&exact).unwrap_or(f64::INFINITY);
     let lo = if hi.is_finite() {
@@ -63,6 +63,12 @@ fn coef_t(x: &Q, over_pi: bool) -> TokenStream {
     } else {
         0.0
     };
+    (hi, lo)
+}
+
+/// `x` (or `x/π`) as `T::c(hi, lo)` ([`hi_lo`]).
+fn coef_t(x: &Q, over_pi: bool) -> TokenStream {
+    let (hi, lo) = hi_lo(x, over_pi);
     let (h, l) = (lit(hi), lit(lo));
     quote!(T::c(#h, #l))
 }
@@ -270,6 +276,16 @@ fn phi_poly(plan: &KernelPlan) -> TokenStream {
     quote!(&[#(#zones),*])
 }
 
+/// `PHI_POLY_LO`: the rounding errors of `PHI_POLY`'s `Φ_M0` row per zone (each coefficient
+/// is `hi + lo` to about 106 bits: the default precision's compensated chord sums use both).
+fn phi_poly_lo(plan: &KernelPlan) -> TokenStream {
+    let zones = plan.zones.iter().map(|z| {
+        let cs = z.phi[0].coeffs().iter().map(|c| lit(hi_lo(c, true).1));
+        quote!(&[#(#cs),*])
+    });
+    quote!(&[#(#zones),*])
+}
+
 /// `fn shape`: `[w, w'](q)` in `zone` with `T::c(hi, lo)` coefficients (zero outside).
 fn shape_fn(plan: &KernelPlan) -> TokenStream {
     let c = &plan.normalization;
@@ -370,6 +386,7 @@ pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
     });
     let phi_one = plan.phi_one.iter().map(|c| lit(coeff(c, true)));
     let phi_poly = phi_poly(plan);
+    let phi_poly_lo = phi_poly_lo(plan);
     let g1_disc = lit(coeff(&plan.g1_disc, false));
     let w = piecewise_fn(plan, false);
     let dw = piecewise_fn(plan, true);
@@ -405,6 +422,7 @@ pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
             const PHI_ONE: [#real; 4] = [#(#phi_one),*];
             const G1_DISC: #real = #g1_disc;
             const PHI_POLY: &'static [[&'static [#real]; 4]] = #phi_poly;
+            const PHI_POLY_LO: &'static [&'static [#real]] = #phi_poly_lo;
 
             #[inline]
             fn w(q: #real) -> #real {

@@ -742,6 +742,7 @@ fn every_coefficient_is_rounded_to_the_nearest_f64() {
         }
         for x in &emitted.over_pi {
             singles.insert(parsed(&(x / &pi)).to_bits());
+            singles.insert(split(&(x / &pi)).1.to_bits()); // PHI_POLY_LO
         }
         for x in &emitted.plain {
             let v = to_f64(x).unwrap();

@@ -97,6 +97,13 @@ fn value_with_full<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<Real, IntegralError> {
+    if precision == Precision::Exact && fast::checked_applies::<K>() {
+        let c = fast::checked::checked::<K, { Terms::VALUE.bits() }>(tri, x, h);
+        // (No gradient: its check always holds.)
+        if let Some(m0) = settled(&c, Real::INFINITY, 0.0).then(|| c.p.m0.to_f64()) {
+            return Ok(m0);
+        }
+    }
     if precision == Precision::Fast {
         let f = fast::fast_or_none::<K, { Terms::VALUE.bits() }>(tri, x, h);
         match f.status {
@@ -166,6 +173,16 @@ fn value_and_gradient_inner<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<ValueGradient, IntegralError> {
+    if precision == Precision::Exact && fast::checked_applies::<K>() {
+        let c = fast::checked::checked::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h);
+        let hg = c.p.g0[0].hi.abs().max(c.p.g0[1].hi.abs());
+        if settled(&c, hg, 0.0) {
+            return Ok(ValueGradient {
+                value: c.p.m0.to_f64(),
+                gradient: Vector::new(c.p.g0[0].to_f64(), c.p.g0[1].to_f64()) / h,
+            });
+        }
+    }
     if precision == Precision::Fast {
         let f = fast::fast_or_none::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h);
         let p = &f.p;
@@ -253,6 +270,20 @@ fn integrate_with_full<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
+    if precision == Precision::Exact && fast::checked_applies::<K>() {
+        let c = fast::checked::checked::<K, { Terms::ALL.bits() }>(tri, x, h);
+        match c.status {
+            Status::Zero => return Ok(TriangleIntegrals::zero()),
+            Status::Disc | Status::Edges => {
+                let (r, k) = barycentric_dd(&c.p, &c.u, &c.w, h);
+                let hg = r.g.iter().fold(r.g0.amax(), |m, g| m.max(g.amax())) * h;
+                if r.is_finite() && settled(&c, hg, k) {
+                    return Ok(r);
+                }
+            }
+            Status::Fallback => {}
+        }
+    }
     if precision == Precision::Fast {
         let f = fast::fast_or_none::<K, { Terms::ALL.bits() }>(tri, x, h);
         match f.status {
@@ -330,6 +361,54 @@ fn integrate_inner<K: Kernel>(
         m0: p.m0.to_f64(),
         g0: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
     })
+}
+
+/// Whether the default precision's double-double path ([`fast::checked::checked`]) settles
+/// the pair: zero or the whole disc (exact), or chords whose terms' magnitudes
+/// (`Checked::scale`, times `1 + k` for the barycentric weights, `k` their amplification)
+/// leave the default precision's digits after the double-double cancellation: with an error
+/// below `2⁻⁹⁶` of them (about 200 roundings of `2⁻¹⁰⁴`), within 2e-15 (`V`, `M0`) and 1e-14
+/// (`h·G`) absolute and 1e-12 relative to `M0` (`∫_T|W|` for these non-negative kernels) and
+/// to `hg`, the largest `h|G|` (at most `h∫_T|∇W|`; infinite for `M0` alone). Else the
+/// general path.
+fn settled(c: &fast::checked::Checked, hg: Real, k: Real) -> bool {
+    // 2⁻⁹⁶.
+    const EPS_DD: Real = 1.0 / (1u128 << 96) as Real;
+    let within = |e: Real, abs: Real, size: Real| e <= abs && e <= 1e-12 * size.max(1e-20);
+    match c.status {
+        Status::Zero | Status::Disc => true,
+        Status::Edges => {
+            let [ev, eg] = c.scale.map(|s| EPS_DD * s * (1.0 + k));
+            within(ev, 2e-15, c.p.m0.hi.abs()) && within(eg, 1e-14, hg)
+        }
+        Status::Fallback => false,
+    }
+}
+
+/// The barycentric set from double-double primitives and frame ([`fast::checked`]), each
+/// component rounded once, and `maxᵢ (|αᵢ| + |βᵢ|₁)` (how far the weights amplify the
+/// primitives' errors).
+fn barycentric_dd(
+    p: &Primitives<DD>,
+    u: &[V2<DD>; 3],
+    w: &[V2<DD>; 3],
+    h: Real,
+) -> (TriangleIntegrals, Real) {
+    let cross = |a: V2<DD>, b: V2<DD>| a[0] * b[1] - a[1] * b[0];
+    let cr = [0, 1, 2].map(|i| cross(u[i], w[i]));
+    let area2 = cross(w[0], [-w[2][0], -w[2][1]]);
+    let (alpha, beta) = edge::barycentric_coefficients(cr, w, DD::ONE / area2);
+    let (v, hg) = edge::barycentric(p, alpha, beta);
+    let k = (0..3).fold(0.0, |k: Real, i| {
+        k.max(alpha[i].hi.abs() + beta[i][0].hi.abs() + beta[i][1].hi.abs())
+    });
+    let r = TriangleIntegrals {
+        v: v.map(DD::to_f64),
+        g: hg.map(|g| Vector::new(g[0].to_f64(), g[1].to_f64()) / h),
+        m0: p.m0.to_f64(),
+        g0: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
+    };
+    (r, k)
 }
 
 /// The barycentric set from `f64` primitives (the fast path): `Vᵢ = αᵢ M0 + βᵢ·M1`,

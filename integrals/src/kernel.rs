@@ -84,6 +84,8 @@ pub trait Kernel: Sealed + Copy + Default + core::fmt::Debug + Send + Sync + 'st
     /// `ρ` (index = power), each rounded once to `f64`: the input of the plain-`f64` evaluator
     /// (`Precision::Fast`).
     const PHI_POLY: &'static [[&'static [Real]; 4]];
+    /// The rounding errors of `PHI_POLY`'s `Φ_M0` rows (`hi + lo` to about 106 bits).
+    const PHI_POLY_LO: &'static [&'static [Real]];
 
     /// `w(q) = C·k(q)` on unit support (zero for `q ≥ 1`).
     fn w(q: Real) -> Real;

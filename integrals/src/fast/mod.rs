@@ -48,6 +48,8 @@ use crate::reject::{hi, lo, REJECT_MARGIN};
 use crate::scalar::cross;
 use crate::{sliver, small_element};
 
+pub(crate) mod checked;
+mod compensated;
 mod one_zone;
 pub(crate) mod pairs;
 mod pieces;
@@ -238,16 +240,17 @@ pub(crate) fn frame<L: Lane>(v: [V2<L>; 3], x: V2<L>, h: L) -> Frame<L> {
     }
 }
 
-/// The fast path for one pair; [`Status::Fallback`] when the pair needs the general path:
-/// invalid input (whose error the general path reports), coordinates beyond the range the
-/// fast path keeps finite, small elements and slivers (the double-double direct forms), or a
-/// kernel beyond [`MAX_POWER`].
-#[inline]
-pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Fast {
-    if !<K as FastPlan>::SUPPORTED {
-        return Fast::of(Status::Fallback, Corners::default());
-    }
-    // (The entry points have run `reject::outside_support` already.)
+/// Whether [`checked::checked`] (the default precision's path) serves `K`: the kernels of
+/// one piece in the fast path's range.
+pub(crate) const fn checked_applies<K: Kernel>() -> bool {
+    <K as FastPlan>::SUPPORTED && <K as FastPlan>::ONE_ZONE
+}
+
+/// The pair's [`Corners`] and doubled signed area, or its outcome where the fast path does
+/// not take it: exactly collinear input (zero), input beyond the fast path's range or a
+/// rounded zero area (the general path, whose exact predicate decides).
+#[inline(always)]
+pub(crate) fn prepare(tri: &Triangle, x: Point, h: Real) -> Result<(Corners, Real), Status> {
     let v = &tri.vertices;
     let f = frame::<Real>(
         [[v[0].x, v[0].y], [v[1].x, v[1].y], [v[2].x, v[2].y]],
@@ -259,11 +262,27 @@ pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h:
         // Exactly collinear input has every integral zero; a rounded zero is left to the
         // general path's exact predicate.
         let zero = f.valid && tri.is_degenerate();
-        let status = if zero { Status::Zero } else { Status::Fallback };
-        return Fast::of(status, Corners::default());
+        return Err(if zero { Status::Zero } else { Status::Fallback });
     }
     let huge = (f.size > FAR_VERTEX).then(|| vertex_crosses(tri, x, h));
-    let corners = Corners { u, w, huge };
+    Ok((Corners { u, w, huge }, area2))
+}
+
+/// The fast path for one pair; [`Status::Fallback`] when the pair needs the general path:
+/// invalid input (whose error the general path reports), coordinates beyond the range the
+/// fast path keeps finite, small elements and slivers (the double-double direct forms), or a
+/// kernel beyond [`MAX_POWER`].
+#[inline]
+pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Fast {
+    if !<K as FastPlan>::SUPPORTED {
+        return Fast::of(Status::Fallback, Corners::default());
+    }
+    // (The entry points have run `reject::outside_support` already.)
+    let (corners, area2) = match prepare(tri, x, h) {
+        Ok(c) => c,
+        Err(status) => return Fast::of(status, Corners::default()),
+    };
+    let (u, w) = (corners.u, corners.w);
     if <K as FastPlan>::ONE_ZONE {
         return one_zone::fast::<one_zone::Whole<K>, TM>(&corners, area2);
     }

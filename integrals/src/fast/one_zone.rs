@@ -113,16 +113,29 @@ pub(super) trait Piece {
     const F1: Real;
     /// Whether the part is the whole kernel (`2π F_Q(1) = 1`).
     const WHOLE: bool;
+    /// Whether the chords are summed in double-double (`super::checked`: the default
+    /// precision), which the `Φ` form of a particle on an edge's line is not.
+    const COMP: bool = false;
+    /// The rounding errors of [`Piece::C`] and [`Piece::F1`] (each `hi + lo` to about 106
+    /// bits), for the double-double sums.
+    const C_LO: [Real; WIDTH + 2] = [0.0; WIDTH + 2];
+    const F1_LO: Real = 0.0;
 }
 
-/// A kernel of one piece as its own part.
-pub(super) struct Whole<K>(std::marker::PhantomData<K>);
+/// A kernel of one piece as its own part; `X`: its chords summed in double-double.
+pub(super) struct Whole<K, const X: bool = false>(std::marker::PhantomData<K>);
 
-impl<K: Kernel> Piece for Whole<K> {
+impl<K: Kernel, const X: bool> Piece for Whole<K, X> {
     type K = K;
     const C: [Real; WIDTH + 2] = part_coefficients(K::PHI_POLY, &[1.0], 0);
     const F1: Real = K::PHI_ONE[0];
     const WHOLE: bool = true;
+    const COMP: bool = X;
+    // (At `b = 1` the coefficients are `Φ_M0`'s own.)
+    const C_LO: [Real; WIDTH + 2] =
+        part_coefficients(&[[K::PHI_POLY_LO[0], &[], &[], &[]]], &[1.0], 0);
+    // F(1) = 1/(2π) (the normalisation), in double-double, less the rounded F1.
+    const F1_LO: Real = (0.159_154_943_091_895_35 - Self::F1) + -9.839_338_337_591_243e-18;
 }
 
 /// Part `J` of a piecewise kernel (zone `J` less zone `J + 1`, truncated at `BREAKPOINTS[J]`).
@@ -173,12 +186,12 @@ const fn part_coefficients(poly: &[[&[Real]; 4]], breaks: &[Real], j: usize) -> 
 }
 
 /// The recurrence's plan for part `P` and the primitives `TM`.
-struct Chord<P, const TM: u8>(std::marker::PhantomData<P>);
+pub(super) struct Chord<P, const TM: u8>(std::marker::PhantomData<P>);
 
 impl<P: Piece, const TM: u8> Chord<P, TM> {
     /// `cₖ`, zero beyond the degree.
-    const C: [Real; WIDTH + 2] = P::C;
-    const DEG: usize = {
+    pub(super) const C: [Real; WIDTH + 2] = P::C;
+    pub(super) const DEG: usize = {
         let mut n = 0;
         let mut k = 0;
         while k < WIDTH + 2 {
@@ -191,7 +204,7 @@ impl<P: Piece, const TM: u8> Chord<P, TM> {
     };
     /// Steps `t` (the loop holds `ΔI_{t−1}`): `m0`, `w` to `ΔI_{DEG−2}`, `m1` to `ΔI_DEG`
     /// (`f` is evaluated after the loop).
-    const STEPS: usize = {
+    pub(super) const STEPS: usize = {
         let n = if Terms::from_bits(TM).m1 {
             Self::DEG + 2
         } else {
@@ -204,7 +217,7 @@ impl<P: Piece, const TM: u8> Chord<P, TM> {
         }
     };
     /// Whether an odd power appears (the chain from `ΔI₋₁`).
-    const LOG: bool = {
+    pub(super) const LOG: bool = {
         let mut any = false;
         let mut k = 1;
         while k < WIDTH + 2 {
@@ -332,7 +345,7 @@ pub(super) fn fast<P: Piece, const TM: u8>(c: &Corners, area2: Real) -> Fast {
 /// A triangle's edges in lanes, at the support radius: what [`chords`] needs at any radius.
 /// Edge `i` in lane `i` (lane 3: the edge from (0, 2) to (1, 2), beyond the support).
 #[derive(Clone, Copy)]
-struct EdgeLanes {
+pub(super) struct EdgeLanes {
     /// `|u|` at each edge's first and second vertex, and its square at the first.
     r: F4,
     rb: F4,
@@ -347,14 +360,14 @@ struct EdgeLanes {
     s0: F4,
     s1: F4,
     /// Whether the particle is inside the triangle.
-    cross_in: bool,
+    pub(super) cross_in: bool,
 }
 
 /// [`EdgeLanes`] of the triangle `u`, `w` (doubled signed area `area2`); the cross products
 /// exact where a coordinate exceeds `far` (`None` for an edge whose squared length
 /// underflows).
 #[inline(always)]
-fn edge_lanes(corners: &Corners, area2: Real, far: Real) -> Option<EdgeLanes> {
+pub(super) fn edge_lanes(corners: &Corners, area2: Real, far: Real) -> Option<EdgeLanes> {
     let (u, w) = (&corners.u, &corners.w);
     let sigma = area2.signum();
     // Lane 3: the edge from (0, 2) to (1, 2), beyond the support.
@@ -481,13 +494,32 @@ pub(super) fn edge_terms(
     }
 }
 
-/// The chords of the edges `g` inside the circle of radius `b` (`ib = 1/b`), for part `P`
-/// (in its coordinates `u/b`: `area2` is theirs); `corners` as given to [`fast`]. The checks
-/// and the assembly are those of the pairs in lanes ([`Status::decide`], [`assemble`]), on
-/// one pair.
+/// How a triangle meets a part's disc ([`meets`]): settled without chords (the outcome), or
+/// its chords to sum: lanes `d`, `a`, `b` (`chord`), the non-empty ones (`live`), `ρ` at
+/// their ends (1 where clipped), and whether the triangle lies inside the disc (`whole`:
+/// every edge a whole chord).
+pub(super) enum Meets {
+    Settled(Fast),
+    Chords {
+        d: F4,
+        a: F4,
+        b: F4,
+        live: F4,
+        ra: F4,
+        rb: F4,
+        whole: bool,
+    },
+}
+
+/// The checks of [`chords`] at radius `1/ib` ([`Meets`]).
 #[inline(always)]
-fn chords<P: Piece, const TM: u8>(g: &EdgeLanes, corners: &Corners, area2: Real, ib: Real) -> Fast {
-    let (sigma, cross_in, l2, il) = (area2.signum(), g.cross_in, g.l2, g.il);
+pub(super) fn meets<P: Piece, const TM: u8>(
+    g: &EdgeLanes,
+    corners: &Corners,
+    area2: Real,
+    ib: Real,
+) -> Meets {
+    let (cross_in, l2, il) = (g.cross_in, g.l2, g.il);
     // (Exact at the support radius, `ib = 1`.)
     let cr = g.cr * ib;
     let (s0, s1, r, rb, ra2) = (g.s0 * ib, g.s1 * ib, g.r * ib, g.rb * ib, g.ra2 * (ib * ib));
@@ -495,10 +527,10 @@ fn chords<P: Piece, const TM: u8>(g: &EdgeLanes, corners: &Corners, area2: Real,
     let (d, a, b, live) = chord(cr, l2, il, s0, s1);
     if live.to_bitmask() & 7 == 0 {
         // (No chord: the decision needs neither the direct forms' test nor the lines'.)
-        return Fast::of(
+        return Meets::Settled(Fast::of(
             Status::decide(false, true, false, cross_in, false),
             *corners,
-        );
+        ));
     }
     let (l2a, ra2a) = (l2.to_array(), ra2.to_array());
     let direct = needs_direct_forms::<Real>(
@@ -509,23 +541,49 @@ fn chords<P: Piece, const TM: u8>(g: &EdgeLanes, corners: &Corners, area2: Real,
     let on_line = (live & on_edge_line(cr, l2)).any();
     match Status::decide(false, true, true, cross_in, direct | on_line) {
         Status::Edges => {}
-        Status::Fallback if !direct && P::WHOLE => {
+        Status::Fallback if !direct && P::WHOLE && !P::COMP => {
             // The particle on an edge's line across the support: the Φ form.
             let p = super::edges3::<P::K, TM, false>(&corners.u, &corners.w);
-            return Fast::edges(oriented(p, area2), *corners);
+            return Meets::Settled(Fast::edges(oriented(p, area2), *corners));
         }
-        s => return Fast::of(s, *corners),
+        s => return Meets::Settled(Fast::of(s, *corners)),
     }
     // ρ at the chords' ends: 1 where clipped (the vertex outside the support), the vertex's
     // own distance where not.
-    let ra = r.fast_min(one);
-    let rb = rb.fast_min(one);
     // (The empty lanes need no masks: there `a = b` exactly, the clamps being monotone, and
     // `ρ_a = ρ_b = 1` with both vertices outside, so every difference is zero; their log is
     // masked in `chord_sums`, their angle's `x` selected below.)
-    // Whether the triangle lies inside the support (every vertex inside: every edge a whole
-    // chord).
-    let whole = ra2.simd_le(one).to_bitmask() & 7 == 7;
+    Meets::Chords {
+        d,
+        a,
+        b,
+        live,
+        ra: r.fast_min(one),
+        rb: rb.fast_min(one),
+        whole: ra2.simd_le(one).to_bitmask() & 7 == 7,
+    }
+}
+
+/// The chords of the edges `g` inside the circle of radius `b` (`ib = 1/b`), for part `P`
+/// (in its coordinates `u/b`: `area2` is theirs); `corners` as given to [`fast`]. The checks
+/// and the assembly are those of the pairs in lanes ([`Status::decide`], [`assemble`]), on
+/// one pair.
+#[inline(always)]
+fn chords<P: Piece, const TM: u8>(g: &EdgeLanes, corners: &Corners, area2: Real, ib: Real) -> Fast {
+    let (sigma, cross_in) = (area2.signum(), g.cross_in);
+    let one = F4::splat(1.0);
+    let (d, a, b, live, ra, rb, whole) = match meets::<P, TM>(g, corners, area2, ib) {
+        Meets::Settled(f) => return f,
+        Meets::Chords {
+            d,
+            a,
+            b,
+            live,
+            ra,
+            rb,
+            whole,
+        } => (d, a, b, live, ra, rb, whole),
+    };
     let c = chord_sums::<P, TM>(live, d, a, ra, b, rb);
     let (y, x) = (d * (b - a), live.select(d * d + a * b, one));
     let (m0, m1, w, f) = (

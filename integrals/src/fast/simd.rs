@@ -39,17 +39,7 @@ pub(super) fn ln_ratio4(n: F4, d: F4) -> F4 {
         1.531_383_769_920_937_332e-1,
         1.479_819_860_511_658_591e-1,
     ];
-    // m ∈ [1, 2) from the mantissa, and the biased exponent as a float: exactly, through the
-    // bits of 2⁵² + e.
-    let split = |x: F4| -> (F4, F4) {
-        let bits: u64x4 = cast(x);
-        let m: F4 = cast(
-            (bits & u64x4::splat(0x000f_ffff_ffff_ffff)) | u64x4::splat(0x3ff0_0000_0000_0000),
-        );
-        let e: F4 = cast((bits >> 52) | u64x4::splat(0x4330_0000_0000_0000));
-        (m, e)
-    };
-    let ((mn, en), (md, ed)) = (split(n), split(d));
+    let ((mn, en), (md, ed)) = (mantissa_exponent(n), mantissa_exponent(d));
     let k = en - ed;
     // (`big ? mₙ/2 : small ? 2mₙ : mₙ` and `k ± 1` as masked terms, exactly.)
     let big = mn.simd_gt(F4::splat(std::f64::consts::SQRT_2) * md);
@@ -63,6 +53,17 @@ pub(super) fn ln_ratio4(n: F4, d: F4) -> F4 {
     let t2 = z * (LG[0] + w * (LG[2] + w * (LG[4] + w * LG[6])));
     let r = t2 + t1;
     k * LN2_HI + ((s + s) + (s * r + k * LN2_LO))
+}
+
+/// `m ∈ [1, 2)` from the mantissa of positive normal lanes, and the biased exponent as a
+/// float: exactly, through the bits of `2⁵² + e`.
+#[inline(always)]
+pub(super) fn mantissa_exponent(x: F4) -> (F4, F4) {
+    let bits: u64x4 = cast(x);
+    let m: F4 =
+        cast((bits & u64x4::splat(0x000f_ffff_ffff_ffff)) | u64x4::splat(0x3ff0_0000_0000_0000));
+    let e: F4 = cast((bits >> 52) | u64x4::splat(0x4330_0000_0000_0000));
+    (m, e)
 }
 
 /// Cephes' `atan` rational form on `|z| ≤ 0.66` ([`atan2`]).
@@ -155,10 +156,12 @@ pub(super) fn angle_sum<L: Lane>(yx: [(L, L); 3]) -> L {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::F4;
 
-    fn lcg(s: &mut u64) -> f64 {
+    /// A linear congruential generator's next value in `[0, 1)` (the fast path's tests'
+    /// shared source of inputs).
+    pub(in crate::fast) fn lcg(s: &mut u64) -> f64 {
         *s = s
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
