@@ -275,7 +275,7 @@ fn integrate_with_full<K: Kernel>(
         match c.status {
             Status::Zero => return Ok(TriangleIntegrals::zero()),
             Status::Disc | Status::Edges => {
-                let (r, k) = barycentric_dd(&c.p, &c.u, &c.w, h);
+                let (r, k) = fast::checked::barycentric(&c, h);
                 let hg = r.g.iter().fold(r.g0.amax(), |m, g| m.max(g.amax())) * h;
                 if r.is_finite() && settled(&c, hg, k) {
                     return Ok(r);
@@ -383,32 +383,6 @@ fn settled(c: &fast::checked::Checked, hg: Real, k: Real) -> bool {
         }
         Status::Fallback => false,
     }
-}
-
-/// The barycentric set from double-double primitives and frame ([`fast::checked`]), each
-/// component rounded once, and `maxᵢ (|αᵢ| + |βᵢ|₁)` (how far the weights amplify the
-/// primitives' errors).
-fn barycentric_dd(
-    p: &Primitives<DD>,
-    u: &[V2<DD>; 3],
-    w: &[V2<DD>; 3],
-    h: Real,
-) -> (TriangleIntegrals, Real) {
-    let cross = |a: V2<DD>, b: V2<DD>| a[0] * b[1] - a[1] * b[0];
-    let cr = [0, 1, 2].map(|i| cross(u[i], w[i]));
-    let area2 = cross(w[0], [-w[2][0], -w[2][1]]);
-    let (alpha, beta) = edge::barycentric_coefficients(cr, w, DD::ONE / area2);
-    let (v, hg) = edge::barycentric(p, alpha, beta);
-    let k = (0..3).fold(0.0, |k: Real, i| {
-        k.max(alpha[i].hi.abs() + beta[i][0].hi.abs() + beta[i][1].hi.abs())
-    });
-    let r = TriangleIntegrals {
-        v: v.map(DD::to_f64),
-        g: hg.map(|g| Vector::new(g[0].to_f64(), g[1].to_f64()) / h),
-        m0: p.m0.to_f64(),
-        g0: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
-    };
-    (r, k)
 }
 
 /// The barycentric set from `f64` primitives (the fast path): `Vᵢ = αᵢ M0 + βᵢ·M1`,

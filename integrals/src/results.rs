@@ -89,7 +89,7 @@ pub enum Precision {
     /// Double-double throughout, rounded once at the end: right to the last digit on the
     /// ordinary cases (see `docs/accuracy.md`). The default. For the kernels of one piece
     /// (the Wendland functions, `poly6`) the fast path's chords with every quantity in
-    /// double-double (about 6× cheaper), with the general path for what they leave (small
+    /// double-double (about 14× cheaper), with the general path for what they leave (small
     /// elements, slivers, a particle on an edge's line, results below ~1e-16).
     #[default]
     Exact,

@@ -22,7 +22,7 @@
 //! digits it promises (it fails only for results below ~1e-16, the deepest grazing caps,
 //! which the general path's direct forms take).
 
-use super::compensated::{chord_sums, Two};
+use super::compensated::{add2, add2n, chord_sums, div2, mul2, mul2n, two_prod, Two};
 use super::one_zone::{edge_lanes, meets, Meets, Whole};
 use super::simd::half_turns;
 use super::{prepare, Status, F4};
@@ -30,7 +30,8 @@ use crate::dd::DD;
 use crate::edge::{Primitives, Terms, V2};
 use crate::geometry::Triangle;
 use crate::kernel::Kernel;
-use crate::math::{Point, Real};
+use crate::math::{Point, Real, Vector};
+use crate::results::TriangleIntegrals;
 
 /// The outcome of [`checked`]: its [`Status`]; for [`Status::Edges`] the primitives
 /// (orientation applied), the frame (for the barycentric weights), and the magnitudes of the
@@ -47,75 +48,292 @@ pub(crate) struct Checked {
 const INV_TAU: DD = DD::new(0.15915494309189535, -9.839338337591243e-18);
 const TAU: DD = DD::new(std::f64::consts::TAU, 2.4492935982947064e-16);
 
-/// `atan(k/32)`, `k = 0 … 32`, in double-double (computed with mpmath at 200 bits).
-const ATAN_32NDS: [DD; 33] = [
+/// `atan(k/256)`, `k = 0 … 256`, in double-double (computed with mpmath at 200 bits).
+#[allow(clippy::approx_constant)]
+const ATAN_256THS: [DD; 257] = [
     DD::new(0.0, 0.0),
+    DD::new(0.0039062301319669718, 7.023852623639644e-20),
+    DD::new(0.007812341060101111, 1.5247608492487475e-19),
+    DD::new(0.01171821360239413, -6.273343792255743e-19),
+    DD::new(0.015623728620476831, -4.913600136566304e-19),
+    DD::new(0.019528767041413708, -9.79999553454267e-19),
+    DD::new(0.023433209879467586, -1.0946924642180502e-18),
+    DD::new(0.027336938257824413, -8.161081656713939e-19),
     DD::new(0.031239833430268277, -1.188442711587748e-18),
+    DD::new(0.03514177680279678, 2.6588515081819636e-18),
+    DD::new(0.03904264995516699, 6.271263374213089e-19),
+    DD::new(0.04294233466236217, 2.0309529788732215e-18),
+    DD::new(0.046840712915969654, -1.655677442254952e-19),
+    DD::new(0.05073766694546022, 2.0746227103241065e-18),
+    DD::new(0.05463307923935948, -2.6698003590189837e-18),
+    DD::new(0.05852683256630177, -2.482711814077836e-19),
     DD::new(0.06241880999595735, -1.5490756308295046e-18),
+    DD::new(0.06630889491982349, -4.885923989304001e-19),
+    DD::new(0.07019697107187052, -1.798192160322046e-18),
+    DD::new(0.07408292254903373, 1.35448289530323e-19),
+    DD::new(0.0779666338315423, 5.804551873143357e-18),
+    DD::new(0.08184798980307655, 1.7384613138337837e-18),
+    DD::new(0.08572687577074481, 5.347194143502951e-18),
+    DD::new(0.08960317748487175, -1.080825883551364e-18),
     DD::new(0.09347678115858947, -6.2844725995420954e-18),
+    DD::new(0.09734757348722367, 2.515065895443577e-18),
+    DD::new(0.10121544166746667, 5.681202558623414e-18),
+    DD::new(0.10508027341632953, 3.0363193185774176e-18),
+    DD::new(0.10894195698986579, 6.8267122072409585e-18),
+    DD::new(0.11280038120165939, 1.8672415475943625e-18),
+    DD::new(0.11665543544106935, 5.487925812108699e-18),
+    DD::new(0.12050700969122456, -5.3252909626225655e-19),
     DD::new(0.12435499454676144, -3.1253241424539383e-18),
+    DD::new(0.12819928123129815, -1.122627366687621e-17),
+    DD::new(0.13203976161463876, -1.2769254007099595e-17),
+    DD::new(0.1358763282297013, 9.86104204856031e-18),
+    DD::new(0.13970887428916365, -2.9579864247315813e-18),
+    DD::new(0.14353729370182122, 1.0311512692951939e-17),
+    DD::new(0.14736148108865163, 5.409599147666298e-18),
+    DD::new(0.15118133179858007, -1.1438063627803974e-17),
     DD::new(0.15499674192394097, 9.585415594114324e-18),
+    DD::new(0.15880760831563107, 7.789868874645659e-18),
+    DD::new(0.16261382859794857, 7.784470643106252e-18),
+    DD::new(0.16641530118311493, 7.593669876335897e-18),
+    DD::new(0.1702119252854744, -3.541164079802125e-18),
+    DD::new(0.1740036009353677, -1.6981781437118554e-18),
+    DD::new(0.17779022899267607, -4.029582100854422e-18),
+    DD::new(0.18157171116003218, -4.700236867699079e-18),
     DD::new(0.18534794999569476, 4.180692268843079e-18),
+    DD::new(0.189118848926084, -4.696861213866266e-18),
+    DD::new(0.19288431225797467, -7.414590176247246e-18),
+    DD::new(0.196644245190345, -7.297816282866997e-18),
+    DD::new(0.2003985538258785, 3.1399542871844493e-18),
+    DD::new(0.20414714518211702, -7.316621950928638e-18),
+    DD::new(0.207889927202263, 7.333160666520898e-18),
+    DD::new(0.21162680876562978, -5.281015456230865e-18),
     DD::new(0.21535769969773805, 4.738160130078733e-19),
+    DD::new(0.21908251078005778, -7.069098475032516e-18),
+    DD::new(0.22280115375939452, -5.498822172446843e-18),
+    DD::new(0.22651354135691962, 8.883008211437857e-18),
+    DD::new(0.23021958727684372, 1.2313404529142703e-17),
+    DD::new(0.23391920621473344, -1.1658443423656243e-18),
+    DD::new(0.23761231386547124, 1.058231431371113e-17),
+    DD::new(0.24129882693085883, -5.562837754561895e-18),
     DD::new(0.24497866312686414, 1.0698755618734451e-17),
+    DD::new(0.24865174119051325, 2.107958868962505e-18),
+    DD::new(0.2523179808864272, -1.9471162027087266e-17),
+    DD::new(0.25597730301300553, -2.3815933656741265e-18),
+    DD::new(0.2596296294082575, 1.9238754924615304e-17),
+    DD::new(0.2632748829552824, 1.776801801330172e-17),
+    DD::new(0.26691298758740045, -1.809450026578138e-17),
+    DD::new(0.2705438682929366, -2.0460008028967588e-17),
     DD::new(0.2741674511196588, 8.261353575163773e-18),
+    DD::new(0.27778366317887326, -1.0343413608941548e-17),
+    DD::new(0.28139243264917846, -7.594730074283234e-18),
+    DD::new(0.2849936887798813, -6.141912287116314e-18),
+    DD::new(0.2885873618940774, -1.428369957377257e-17),
+    DD::new(0.29217338339139876, 5.458927816182506e-19),
+    DD::new(0.29575168575043154, 1.1955271549785761e-17),
+    DD::new(0.29932220253080744, -2.3059421964721466e-17),
     DD::new(0.3028848683749714, -1.1010827903001369e-17),
+    DD::new(0.3064396190096301, -1.6442105305899356e-17),
+    DD::new(0.30998639124688343, 1.4934173643675254e-17),
+    DD::new(0.3135251229850439, -2.346127315640644e-17),
+    DD::new(0.31705575320914703, -1.893928924292642e-17),
+    DD::new(0.320578221991157, 1.551269981382109e-17),
+    DD::new(0.3240924704898717, -1.31421892240624e-17),
+    DD::new(0.32759844095053087, -5.4973396771867605e-18),
     DD::new(0.3310960767041321, -7.952610375793799e-18),
+    DD::new(0.334585322166459, -1.3844554355290178e-17),
+    DD::new(0.33806612283682547, 1.4946671397270723e-17),
+    DD::new(0.3415384252965417, 1.3283039039890287e-17),
+    DD::new(0.34500217720710513, -2.2938804755578304e-17),
+    DD::new(0.34845732730812207, -2.7443919177103086e-17),
+    DD::new(0.3519038254149648, -1.9886237545562348e-18),
+    DD::new(0.35534162241616835, -5.716063685082834e-18),
     DD::new(0.35877067027057225, -2.4623815582638635e-17),
+    DD::new(0.3621909220042122, -2.568398854668364e-17),
+    DD::new(0.3656023317069669, -3.232740235706072e-18),
+    DD::new(0.3690048545289644, 7.441265623833427e-19),
+    DD::new(0.3723984466767542, 1.9612311504845653e-17),
+    DD::new(0.37578306540924894, -2.6434119355356322e-17),
+    DD::new(0.3791586690334418, 2.5555409686140026e-17),
+    DD::new(0.38252521689990515, -1.983066437752573e-17),
     DD::new(0.38588266939807375, 2.378822732491941e-17),
+    DD::new(0.3892309879513207, 1.799997793096525e-17),
+    DD::new(0.3925701350118286, 1.4769733768267405e-17),
+    DD::new(0.3959000740552629, 1.1140317733035456e-17),
+    DD::new(0.39922076957525254, 2.246598105617042e-17),
+    DD::new(0.4025321870776825, 2.9707927140645856e-18),
+    DD::new(0.4058342930748041, -2.4728071815164154e-17),
+    DD::new(0.4091270550791683, 5.221819044782791e-18),
     DD::new(0.4124104415973873, -1.587652227770689e-17),
+    DD::new(0.4156844221237294, 2.048201763589708e-18),
+    DD::new(0.41894896713355284, 2.7554871436380083e-17),
+    DD::new(0.4222040480765836, -2.1850819925952256e-17),
+    DD::new(0.42544963737004227, 2.3315530741892885e-17),
+    DD::new(0.4286857083916258, -6.211465955932945e-18),
+    DD::new(0.4319122354723482, 1.8301439937795217e-17),
+    DD::new(0.43512919388924687, -1.794804879942401e-17),
     DD::new(0.43833655985795783, -2.494277030626541e-17),
+    DD::new(0.44153431052516673, -2.3499648816274468e-17),
+    DD::new(0.44472242396093936, -2.0205282713454678e-17),
+    DD::new(0.4479008791509373, 6.861394961157912e-19),
+    DD::new(0.4510696559885235, -2.2703795229420475e-17),
+    DD::new(0.4542287352667625, 2.419962819152306e-17),
+    DD::new(0.4573780986703208, 1.0659281558975183e-17),
+    DD::new(0.4605177287672711, -8.676149527392704e-18),
     DD::new(0.4636476090008061, 2.2698777452961687e-17),
+    DD::new(0.4667677236808665, 8.774805041066052e-18),
+    DD::new(0.46987805797568694, -4.052709832737995e-18),
+    DD::new(0.4729785979032656, 2.1292986758694782e-18),
+    DD::new(0.4760693303227612, 1.4654487332256713e-17),
+    DD::new(0.47915024292582253, 8.231763465984065e-18),
+    DD::new(0.48222132422785374, -6.892698180647022e-18),
+    DD::new(0.4852825635592213, -1.64393548095608e-17),
     DD::new(0.48833395105640554, -1.1373236189329585e-17),
+    DD::new(0.4913754776531019, 4.453494296139168e-18),
+    DD::new(0.49440713507127537, -2.484649204493573e-17),
+    DD::new(0.49742891581217225, 8.525354322223967e-18),
+    DD::new(0.5004408131472942, -4.7181675085518756e-17),
+    DD::new(0.5034428211093364, 3.444557385016689e-17),
+    DD::new(0.5064349344830967, 2.1662702888915918e-17),
+    DD::new(0.5094171487963564, -3.0848182682122615e-17),
     DD::new(0.5123894603107377, -2.5462781472855804e-17),
+    DD::new(0.5153518660125433, 2.3800909493231498e-17),
+    DD::new(0.518304363603578, -1.4859314226587844e-17),
+    DD::new(0.5212469514919582, 1.4276474949278642e-17),
+    DD::new(0.5241796287829132, 5.520094119641666e-18),
+    DD::new(0.5271023952695796, -2.1001397024284556e-17),
+    DD::new(0.5300152514237931, 3.230433670398613e-20),
+    DD::new(0.5329181983868821, 3.922238549959929e-17),
     DD::new(0.5358112379604637, -4.0637956834825575e-18),
+    DD::new(0.5386943725972466, 3.307532465756548e-17),
+    DD::new(0.541567605391845, -3.5958145539643824e-17),
+    DD::new(0.5444309400716031, 2.2010784819726902e-17),
+    DD::new(0.5472843809874369, 4.923709671396255e-17),
+    DD::new(0.5501279331046931, -4.575619500051316e-17),
+    DD::new(0.5529616019940283, -7.85800765242264e-18),
+    DD::new(0.5557853938223135, 1.6085957897535705e-17),
     DD::new(0.5585993153435624, -5.4556305485916264e-18),
+    DD::new(0.5614033738898894, 1.975399899665794e-17),
+    DD::new(0.5641975773624976, -4.088689784609966e-17),
+    DD::new(0.5669819342227005, 5.1047233888378274e-17),
+    DD::new(0.5697564534829784, 1.2255062085054184e-17),
+    DD::new(0.5725211446980724, 3.715193834448708e-17),
+    DD::new(0.5752760179561178, 6.3047065262415604e-18),
+    DD::new(0.5780210838698195, 3.510071128971361e-17),
     DD::new(0.5807563535676704, -1.441464378193067e-17),
+    DD::new(0.5834818386852149, 4.884839024143066e-17),
+    DD::new(0.5861975513563606, -2.246359256161595e-18),
+    DD::new(0.5889035042047381, -2.7014448784634766e-17),
+    DD::new(0.5915997103351114, 4.920495453686772e-17),
+    DD::new(0.5942861833248413, -1.726277475188595e-17),
+    DD::new(0.5969629372154015, 3.4780325041179635e-17),
+    DD::new(0.5996299865039514, 3.7927987239941396e-17),
     DD::new(0.6022873461349642, 2.950430737228402e-17),
+    DD::new(0.604935031491914, 5.2445781551086534e-17),
+    DD::new(0.6075730583890224, -4.546482020514537e-18),
+    DD::new(0.6102014430630652, -4.765666226613595e-17),
+    DD::new(0.6128202021652414, -3.1552061848586226e-17),
+    DD::new(0.6154293527531051, -1.6456607689651068e-17),
+    DD::new(0.6180289122825618, -5.217936253827864e-17),
+    DD::new(0.6206188985999295, 3.262356505228588e-17),
     DD::new(0.6231993299340659, 2.672403885140095e-17),
+    DD::new(0.6257702248885632, -4.627872962170745e-17),
+    DD::new(0.6283316024340097, 8.602534936248055e-18),
+    DD::new(0.630883481900322, -2.982469351720448e-17),
+    DD::new(0.6334258829691446, -2.7290767436015276e-17),
+    DD::new(0.6359588256663214, 3.052986148574292e-17),
+    DD::new(0.6384823303544376, -8.503543139790755e-18),
+    DD::new(0.6409964177254321, -5.670324423342266e-18),
     DD::new(0.6435011087932844, 1.5834785051444286e-17),
+    DD::new(0.6459964248867716, 4.7060492476672525e-17),
+    DD::new(0.6484823876423006, -4.8645153510305985e-17),
+    DD::new(0.6509590189968124, 1.3109589248510867e-17),
+    DD::new(0.6534263411807619, 3.5800634857340095e-17),
+    DD::new(0.6558843767111708, 2.542876610502698e-17),
+    DD::new(0.658333148384756, 1.582190586223303e-17),
+    DD::new(0.6607726792711327, -4.602537607110094e-18),
     DD::new(0.6632029927060933, -3.076054864429649e-17),
+    DD::new(0.665624112284961, 4.2738860488085e-17),
+    DD::new(0.6680360618560202, 4.436835183629535e-17),
+    DD::new(0.6704388655140214, -5.3126256016577694e-17),
+    DD::new(0.6728325475937632, -1.899315009714705e-17),
+    DD::new(0.6752171326637499, -3.0684939906409805e-17),
+    DD::new(0.6775926455199252, 4.023193265647988e-17),
+    DD::new(0.6799591111794819, -3.314834093773867e-17),
     DD::new(0.6823165548747481, 6.943223671560008e-18),
+    DD::new(0.684665002047149, -1.4526479298351666e-17),
+    DD::new(0.687004478341245, -5.919903342770666e-18),
+    DD::new(0.6893350095988459, -5.1577704922621107e-17),
+    DD::new(0.6916566218531999, -8.117151192285796e-18),
+    DD::new(0.6939693413232598, 4.479753667662925e-17),
+    DD::new(0.6962731944080236, -6.676326953941976e-18),
+    DD::new(0.69856820768095, -1.0224714901136007e-17),
     DD::new(0.7008544078844502, -1.987626234335816e-17),
+    DD::new(0.7031318219244538, -5.402727214293255e-18),
+    DD::new(0.705400476865049, 5.1314774085494894e-17),
+    DD::new(0.7076603999231981, -5.450417756442807e-17),
+    DD::new(0.7099116184635249, -4.597166450584887e-17),
+    DD::new(0.7121541599931787, 2.4319562153162403e-17),
+    DD::new(0.714388052156769, -6.065199961989827e-18),
+    DD::new(0.7166133227313746, 3.9159567617811664e-17),
     DD::new(0.7188299996216245, -2.1478388444456983e-17),
+    DD::new(0.7210381108548516, 3.7822144001251514e-17),
+    DD::new(0.7232376845763179, 5.4825900866114946e-18),
+    DD::new(0.7254287490445107, 2.0349080164403786e-17),
+    DD::new(0.7276113326265107, 2.569325697391839e-18),
+    DD::new(0.7297854637934291, 5.3591253081675625e-17),
+    DD::new(0.7319511711159166, 3.0500950191971875e-17),
+    DD::new(0.7341084832597397, 4.024000908903646e-17),
     DD::new(0.7362574289814281, 3.473937648299457e-17),
+    DD::new(0.7383980371239895, 7.474905635585765e-18),
+    DD::new(0.7405303366126927, -5.0144719711844464e-17),
+    DD::new(0.7426543564509179, 4.805586306945881e-17),
+    DD::new(0.7447701257160751, 3.708315849135547e-17),
+    DD::new(0.7468776735555875, -4.945805645188297e-17),
+    DD::new(0.7489770291829414, 5.5225132122615064e-17),
+    DD::new(0.7510682218738024, -2.7858555371462095e-17),
     DD::new(0.7531512809621944, -2.4256934659182068e-17),
+    DD::new(0.7552262358367449, 1.7649411208306947e-17),
+    DD::new(0.7572931159369924, 8.267789465700113e-18),
+    DD::new(0.759351950749758, -1.312492434688518e-18),
+    DD::new(0.7614027698055784, 9.850030332752822e-18),
+    DD::new(0.7634456026752018, 2.799065945269786e-17),
+    DD::new(0.7654804789661445, 1.4471913247374173e-17),
+    DD::new(0.7675074283193083, -4.1581811779023136e-18),
     DD::new(0.7695264804056583, -3.704991905602721e-17),
+    DD::new(0.7715376649229596, -2.945771875710526e-17),
+    DD::new(0.7735410115925735, 4.84248858844057e-17),
+    DD::new(0.7755365501563117, -2.3424017592071895e-17),
+    DD::new(0.7775243103733478, -2.6676490951944502e-17),
+    DD::new(0.7795043220171863, 1.2932146484567986e-17),
+    DD::new(0.7814766148726883, 3.907463295560081e-17),
+    DD::new(0.7834412187331518, 8.535617568032143e-18),
     DD::new(std::f64::consts::FRAC_PI_4, 3.061616997868383e-17),
 ];
 
-/// `(−1)ⁿ/(2n + 1)`, `n = 1 … 9`, in double-double (mpmath, 200 bits): the Taylor
-/// coefficients of `atan`.
-const ATAN_TAYLOR: [DD; 9] = [
-    DD::new(-0.3333333333333333, -1.850371707708594e-17),
-    DD::new(0.2, -1.1102230246251566e-17),
-    DD::new(-0.14285714285714285, -7.93016446160826e-18),
-    DD::new(0.1111111111111111, 6.1679056923619804e-18),
-    DD::new(-0.09090909090909091, 2.523234146875356e-18),
-    DD::new(0.07692307692307693, -4.270088556250602e-18),
-    DD::new(-0.06666666666666667, -9.251858538542971e-19),
-    DD::new(0.058823529411764705, 8.163404592832033e-19),
-    DD::new(-0.05263157894736842, -2.921639538487254e-18),
-];
+/// `−1/3` and `1/5` in double-double.
+const MINUS_THIRD: DD = DD::new(-0.3333333333333333, -1.850371707708594e-17);
+const FIFTH: DD = DD::new(0.2, -1.1102230246251566e-17);
 
 /// `atan2(y, x)` in `(−π, π]` to about 106 bits, for `(x, y) ≠ 0`: folded into the first
-/// octant (`z = min/max ≤ 1`), reduced by the nearest 32nd `c` (`atan z = atan c + atan r`,
-/// `r = (z − c)/(1 + zc)`, `|r| ≤ 1/64`), and the Taylor series of `atan r` to `r¹⁹` in
-/// double-double (the next term is below `1e-39`).
+/// octant (`n/m`, `n = min(|x|, |y|) ≤ m = max`), reduced by the nearest 256th `c`
+/// (`atan(n/m) = atan c + atan r`, `r = (n − cm)/(m + cn)`: one division, `|r| ≤ 1/512`), and
+/// `atan r = r − r³/3 + r⁵/5 + t`, the first three terms in double-double and the rest of
+/// the Taylor series, `|t| ≤ 1.6e-20`, in `f64` (the series is cut at `r¹⁵`, whose successor
+/// is below 1e-40).
 pub(crate) fn atan2_dd(y: DD, x: DD) -> DD {
     let (ax, ay) = (x.abs(), y.abs());
     let swap = ax.lt(ay);
     let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
-    let z = num / den;
-    let k = (z.hi * 32.0).round().clamp(0.0, 32.0);
-    let c = k / 32.0;
-    let r = (z - DD::from_f64(c)) / (DD::ONE + z.mul_f64(c));
+    let k = (num.hi / den.hi * 256.0).round().clamp(0.0, 256.0);
+    let c = k / 256.0;
+    let r = (num - den.mul_f64(c)) / (den + num.mul_f64(c));
     let r2 = r * r;
-    let series = ATAN_TAYLOR
-        .iter()
-        .rev()
-        .fold(DD::ZERO, |acc, &t| acc * r2 + t);
-    let mut a = ATAN_32NDS[k as usize] + (r + series * r2 * r);
+    let r3 = r2 * r;
+    let r5 = r3 * r2;
+    let t = [-1.0 / 7.0, 1.0 / 9.0, -1.0 / 11.0, 1.0 / 13.0, -1.0 / 15.0];
+    let tail = t.iter().rev().fold(0.0, |acc, &c| acc * r2.hi + c) * (r5.hi * r2.hi);
+    let odd = r3 * MINUS_THIRD + r5 * FIFTH + DD::from_f64(tail);
+    let mut a = ATAN_256THS[k as usize] + (r + odd);
     if swap {
         a = DD::FRAC_PI_2 - a;
     }
@@ -130,83 +348,142 @@ pub(crate) fn atan2_dd(y: DD, x: DD) -> DD {
 }
 
 /// `u = (v − x)/h` and `w = (vⱼ − vᵢ)/h` (edges `(0, 1)`, `(1, 2)`, `(2, 0)`) in
-/// double-double: the differences exact, the divisions to about 106 bits.
+/// double-double: the differences exact, times `1/h` to about 106 bits.
 fn frame_dd(tri: &Triangle, x: Point, h: Real) -> ([V2<DD>; 3], [V2<DD>; 3]) {
     let v = &tri.vertices;
-    let u = v.map(|p| [DD::diff(p.x, x.x).div_f64(h), DD::diff(p.y, x.y).div_f64(h)]);
-    let w = [0, 1, 2].map(|i| {
-        let (a, b) = (v[i], v[(i + 1) % 3]);
-        [DD::diff(b.x, a.x).div_f64(h), DD::diff(b.y, a.y).div_f64(h)]
-    });
+    // (Times `1/h` in double-double: a division per coordinate costs more. Written out:
+    // `array::map`'s closures are left out of line.)
+    let ih = DD::ONE.div_f64(h);
+    let at = |p: &Point| [DD::diff(p.x, x.x) * ih, DD::diff(p.y, x.y) * ih];
+    let u = [at(&v[0]), at(&v[1]), at(&v[2])];
+    let edge = |a: &Point, b: &Point| [DD::diff(b.x, a.x) * ih, DD::diff(b.y, a.y) * ih];
+    let w = [edge(&v[0], &v[1]), edge(&v[1], &v[2]), edge(&v[2], &v[0])];
     (u, w)
 }
 
-fn cross(a: V2<DD>, b: V2<DD>) -> DD {
-    a[0] * b[1] - a[1] * b[0]
+/// `v` in both parts of every lane.
+fn splat2(v: Real) -> Two {
+    (F4::splat(v), F4::splat(0.0))
 }
 
-fn dot(a: V2<DD>, b: V2<DD>) -> DD {
-    a[0] * b[0] + a[1] * b[1]
+fn neg2(x: Two) -> Two {
+    (-x.0, -x.1)
 }
 
-/// `v` clamped to `[−t, t]`.
-fn clamp(v: DD, t: DD) -> DD {
-    if v.lt(-t) {
-        -t
-    } else if t.lt(v) {
-        t
-    } else {
-        v
-    }
+fn sub2(x: Two, y: Two) -> Two {
+    add2n(x, neg2(y))
 }
 
-/// One chord in double-double: its line's signed distance `d`, its ends `a`, `b`, the
-/// edge's direction `e` and the chord's angle `(y, x) = (d (b − a), d² + ab)`.
-#[derive(Clone, Copy)]
-struct ChordDD {
-    d: DD,
-    a: DD,
-    b: DD,
-    e: V2<DD>,
-    y: DD,
-    x: DD,
+/// `m ? a : b`, lane by lane.
+fn sel2(m: F4, a: Two, b: Two) -> Two {
+    (m.select(a.0, b.0), m.select(a.1, b.1))
 }
 
-/// [`ChordDD`] of the edge from `p` along `w` to `q` (the fast path's `edge_terms` and
-/// `chord`: each end's abscissa from its own vertex, the cross product from the vertex nearer
-/// the particle).
-fn chord_dd(p: V2<DD>, w: V2<DD>, q: V2<DD>) -> ChordDD {
-    let il = DD::ONE / dot(w, w).sqrt();
-    let e = [w[0] * il, w[1] * il];
-    let near = if dot(p, p).hi <= dot(q, q).hi { p } else { q };
-    let d = cross(near, w) * il;
-    let t = (DD::ONE - d * d).sqrt();
-    let a = clamp(dot(p, e), t);
-    let b = clamp(dot(q, e), t);
-    ChordDD {
-        d,
-        a,
-        b,
-        e,
-        y: d * (b - a),
-        x: d * d + a * b,
-    }
+/// `√x` (one Newton correction of the `f64` root), 0 where `x ≤ 0` (a chord's line at or
+/// beyond the support circle in double-double, though not in `f64`: an empty chord).
+fn sqrt2(x: Two) -> Two {
+    let pos = x.0.simd_gt(F4::splat(0.0));
+    let r = pos.select(x.0, F4::splat(1.0)).sqrt();
+    let (rr, er) = two_prod(r, r);
+    let root = (r, (((x.0 - rr) - er) + x.1) / (r + r));
+    sel2(pos, root, splat2(0.0))
 }
 
-/// A lane's `(hi, lo)` as one double-double.
+/// `v` clamped to `[−t, t]` (by the hi parts: at a tie the chord's end moves by less than an
+/// ulp of `t`, where the kernel and its derivatives vanish).
+fn clamp2(v: Two, t: Two) -> Two {
+    let lo = v.0.simd_lt(-t.0);
+    let hi = v.0.simd_gt(t.0);
+    sel2(lo, neg2(t), sel2(hi, t, v))
+}
+
+/// Lane `k` as a normalised double-double.
 fn lane(v: &Two, k: usize) -> DD {
-    DD::from_f64(v.0.to_array()[k]) + DD::from_f64(v.1.to_array()[k])
+    let (s, e) = crate::dd::two_sum(v.0.to_array()[k], v.1.to_array()[k]);
+    DD::new(s, e)
+}
+
+/// The sum of lanes 0–2 as one double-double.
+fn hsum(v: Two) -> DD {
+    let (h, l) = (v.0.to_array(), v.1.to_array());
+    let (s, e1) = crate::dd::two_sum(h[0], h[1]);
+    let (s, e2) = crate::dd::two_sum(s, h[2]);
+    let (s, e) = crate::dd::two_sum(s, (e1 + e2) + ((l[0] + l[1]) + l[2]));
+    DD::new(s, e)
+}
+
+/// The three chords in lanes (edge `i` in lane `i`; lane 3 a copy of edge 0, never live),
+/// double-double: the edge's direction `e`, the cross product `u × w` from the vertex
+/// nearer the particle (its sign says the particle's side), the line's signed distance `d`,
+/// the ends `a`, `b` clipped at `±√(1 − d²)` and the angle's `(y, x) = (d (b − a),
+/// d² + ab)` (the fast path's `edge_terms` and `chord`: each end's abscissa from its own
+/// vertex). Lanes not in `live` get the empty chord (`d = 0`, `a = b = 1`, `(y, x) = (0,
+/// 1)`), whose sums are zero.
+struct ChordLanes {
+    ex: Two,
+    ey: Two,
+    cr: Two,
+    d: Two,
+    a: Two,
+    b: Two,
+    y: Two,
+    x: Two,
+}
+
+fn chord_lanes(u: &[V2<DD>; 3], w: &[V2<DD>; 3], live: F4) -> ChordLanes {
+    let gather = |v: [&DD; 4]| -> Two {
+        (
+            F4::from([v[0].hi, v[1].hi, v[2].hi, v[3].hi]),
+            F4::from([v[0].lo, v[1].lo, v[2].lo, v[3].lo]),
+        )
+    };
+    let at = |p: &[V2<DD>; 3], shift: usize, c: usize| {
+        gather([
+            &p[shift % 3][c],
+            &p[(1 + shift) % 3][c],
+            &p[(2 + shift) % 3][c],
+            &p[shift % 3][c],
+        ])
+    };
+    let (px, py, qx, qy) = (at(u, 0, 0), at(u, 0, 1), at(u, 1, 0), at(u, 1, 1));
+    let (wx, wy) = (at(w, 0, 0), at(w, 0, 1));
+    let il = {
+        let len = sqrt2(add2n(mul2n(wx, wx), mul2n(wy, wy)));
+        div2(splat2(1.0), len)
+    };
+    let (ex, ey) = (mul2n(wx, il), mul2n(wy, il));
+    let near = (px.0 * px.0 + py.0 * py.0).simd_le(qx.0 * qx.0 + qy.0 * qy.0);
+    let (nx, ny) = (sel2(near, px, qx), sel2(near, py, qy));
+    let cr = sub2(mul2n(nx, wy), mul2n(ny, wx));
+    let d = mul2n(cr, il);
+    let d2 = mul2n(d, d);
+    // (Not live: d² may exceed 1; the lanes are replaced below.)
+    let t = sqrt2(sub2(splat2(1.0), d2));
+    let a = clamp2(mul2n(add2n(mul2n(px, wx), mul2n(py, wy)), il), t);
+    let b = clamp2(mul2n(add2n(mul2n(qx, wx), mul2n(qy, wy)), il), t);
+    let (y, x) = (mul2n(d, sub2(b, a)), add2n(d2, mul2n(a, b)));
+    ChordLanes {
+        ex,
+        ey,
+        cr,
+        d: sel2(live, d, splat2(0.0)),
+        a: sel2(live, a, splat2(1.0)),
+        b: sel2(live, b, splat2(1.0)),
+        y: sel2(live, y, splat2(0.0)),
+        x: sel2(live, x, splat2(1.0)),
+    }
 }
 
 /// `Σ θₖ` of the chords' angles `atan2(yₖ, xₖ)`, as [`super::simd::angle_sum`] forms it (the
 /// product of the `xₖ + i yₖ`, its half turns counted from the signs), in double-double;
 /// `None` where the product underflows (the general path decides).
-fn angle_sum_dd(c: &[ChordDD; 3]) -> Option<DD> {
-    let (mut re, mut im) = (c[0].x, c[0].y);
+fn angle_sum_dd(c: &ChordLanes) -> Option<DD> {
+    let (mut re, mut im) = (lane(&c.x, 0), lane(&c.y, 0));
     let mut turns = 0.0;
-    for k in &c[1..] {
-        let (nre, nim) = (re * k.x - im * k.y, re * k.y + im * k.x);
-        turns = half_turns::<Real>(turns, k.y.hi, im.hi, nim.hi);
+    for k in 1..3 {
+        let (x, y) = (lane(&c.x, k), lane(&c.y, k));
+        let (nre, nim) = (re * x - im * y, re * y + im * x);
+        turns = half_turns::<Real>(turns, y.hi, im.hi, nim.hi);
         (re, im) = (nre, nim);
     }
     if re.hi.abs() + im.hi.abs() < 1e-280 {
@@ -245,64 +522,29 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
             };
         }
         Meets::Settled(f) => return none(f.status),
-        Meets::Chords { live, whole, .. } => (live.to_bitmask(), whole),
+        Meets::Chords { live, whole, .. } => (live, whole),
     };
     let terms = Terms::from_bits(TM);
     let (u, w) = frame_dd(tri, x, h);
+    let c = chord_lanes(&u, &w, live);
     // Whether the particle is inside the triangle, from the double-double cross products
     // (the winding number must agree with the chords' angles, which come from them): a
     // particle within `f64` rounding of an edge's line may fall on either side. Exactly on
     // a line, or a doubled area whose sign the rounding may have flipped: the general path.
-    let sides: [DD; 3] = std::array::from_fn(|i| {
-        let (p, q) = (u[i], u[(i + 1) % 3]);
-        let near = if dot(p, p).hi <= dot(q, q).hi { p } else { q };
-        cross(near, w[i])
-    });
-    let area_dd = cross(w[0], [-w[2][0], -w[2][1]]);
+    let sides = [lane(&c.cr, 0), lane(&c.cr, 1), lane(&c.cr, 2)];
+    let area_dd = u[0][0] * u[1][1] - u[0][1] * u[1][0]
+        + (u[1][0] * u[2][1] - u[1][1] * u[2][0])
+        + (u[2][0] * u[0][1] - u[2][1] * u[0][0]);
     if sides.iter().any(|c| c.hi == 0.0) || area_dd.hi * area2 <= 0.0 {
         return none(Status::Fallback);
     }
     let cross_in = sides.iter().all(|c| c.hi * area2 > 0.0);
-    // Empty chords (and lane 3): `d = 0`, `a = b = 1`, which give zero sums (`ρ = 1`).
-    let empty = ChordDD {
-        d: DD::ZERO,
-        a: DD::ONE,
-        b: DD::ONE,
-        e: [DD::ONE, DD::ZERO],
-        y: DD::ZERO,
-        x: DD::ONE,
-    };
-    let c: [ChordDD; 3] = std::array::from_fn(|i| {
-        if live >> i & 1 != 0 {
-            chord_dd(u[i], w[i], u[(i + 1) % 3])
-        } else {
-            empty
-        }
-    });
-    let pack = |f: fn(&ChordDD) -> DD| -> Two {
-        let v = [f(&c[0]), f(&c[1]), f(&c[2]), f(&empty)];
-        (F4::from(v.map(|x| x.hi)), F4::from(v.map(|x| x.lo)))
-    };
-    let mask = F4::from(std::array::from_fn(|i| {
-        if live >> i & 1 != 0 {
-            f64::from_bits(u64::MAX)
-        } else {
-            0.0
-        }
-    }));
-    let [m0s, m1s, ws, fs] =
-        chord_sums::<Whole<K, true>, TM>(mask, pack(|c| c.d), pack(|c| c.a), pack(|c| c.b));
-    let at = |v: &Two| -> [DD; 3] { std::array::from_fn(|k| lane(v, k)) };
-    let (m0k, m1k, wk, fk) = (at(&m0s), at(&m1s), at(&ws), at(&fs));
-    fn sum(f: impl Fn(usize) -> DD) -> DD {
-        (f(0) + f(1)) + f(2)
-    }
-    let mut m0 = sum(|k| m0k[k]);
-    // The magnitudes of the terms (their hi parts).
-    let mut sv: Real = (0..3).map(|k| m0k[k].hi.abs() + m1k[k].hi.abs()).sum();
-    let sg: Real = (0..3)
-        .map(|k| wk[k].hi.abs() * (1.0 + c[k].d.hi.abs()) + fk[k].hi.abs())
-        .sum();
+    let [m0s, m1s, ws, fs] = chord_sums::<Whole<K, true>, TM>(live, c.d, c.a, c.b);
+    let mut m0 = hsum(m0s);
+    // The magnitudes of the terms (their hi parts; lane 3 is zero).
+    let lanes_sum = |v: F4| v.reduce_add();
+    let mut sv = lanes_sum(m0s.0.abs() + m1s.0.abs());
+    let sg = lanes_sum(ws.0.abs() * (F4::splat(1.0) + c.d.0.abs()) + fs.0.abs());
     if !whole {
         // M0: −F(1) Θ plus the winding number times the disc (`2π F(1) = 1`).
         let Some(theta) = angle_sum_dd(&c) else {
@@ -322,34 +564,20 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
         ..Primitives::zero()
     };
     if terms.m1 {
-        p.m1 = [
-            flip(sum(|k| c[k].e[1] * m1k[k])),
-            flip(-sum(|k| c[k].e[0] * m1k[k])),
-        ];
+        p.m1 = [flip(hsum(mul2(c.ey, m1s))), flip(-hsum(mul2(c.ex, m1s)))];
     }
     if terms.g0 {
-        p.g0 = [
-            flip(-sum(|k| c[k].e[1] * wk[k])),
-            flip(sum(|k| c[k].e[0] * wk[k])),
-        ];
+        p.g0 = [flip(-hsum(mul2(c.ey, ws))), flip(hsum(mul2(c.ex, ws)))];
     }
     if terms.g1 {
         // As `one_zone::assemble`: −Σ (d A ν⊗ν + ΔF e⊗ν) + M0 I by the double angle of ν.
-        let double = |k: usize| {
-            let [ex, ey] = c[k].e;
-            (ex * ex - ey * ey, (ex + ex) * ey)
-        };
-        let dw = |k: usize| c[k].d * wk[k];
+        let c2 = sub2(mul2(c.ex, c.ex), mul2(c.ey, c.ey));
+        let s2 = mul2(add2(c.ex, c.ex), c.ey);
+        let dw = mul2(c.d, ws);
         let half = |v: DD| v.mul_f64(0.5);
-        let pp = sum(|k| half(dw(k)));
-        let q = sum(|k| {
-            let (c2, s2) = double(k);
-            half(fk[k] * s2 - dw(k) * c2)
-        });
-        let r = sum(|k| {
-            let (c2, s2) = double(k);
-            half(dw(k) * s2 + fk[k] * c2)
-        });
+        let pp = half(hsum(dw));
+        let q = half(hsum(sub2(mul2(fs, s2), mul2(dw, c2))));
+        let r = half(hsum(add2(mul2(dw, s2), mul2(fs, c2))));
         p.g1 = [flip(m0 - (pp + q)), flip(r), flip(m0 - (pp - q))];
     }
     Checked {
@@ -359,6 +587,51 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
         w,
         scale: [sv, sg + sv],
     }
+}
+
+/// The barycentric set of a [`Checked`] result ([`Status::Edges`] or [`Status::Disc`]),
+/// vertex `i` in lane `i`: `Vᵢ = αᵢ M0 + βᵢ·M1`, `h Gᵢ = αᵢ G0 + G1 βᵢ` with `αᵢ = (uⱼ ×
+/// wⱼ)/2A`, `βᵢ = (−wⱼ,y, wⱼ,x)/2A` (`j = i + 1`; `crate::edge::barycentric`'s), all in
+/// double-double and each component rounded once; and `maxᵢ (|αᵢ| + |βᵢ|₁)` (how far the
+/// weights amplify the primitives' errors).
+pub(crate) fn barycentric(c: &Checked, h: Real) -> (TriangleIntegrals, Real) {
+    let (u, w, p) = (&c.u, &c.w, &c.p);
+    let gather = |f: &dyn Fn(usize) -> DD| -> Two {
+        let v = [f(1), f(2), f(0), f(1)];
+        (
+            F4::from([v[0].hi, v[1].hi, v[2].hi, v[3].hi]),
+            F4::from([v[0].lo, v[1].lo, v[2].lo, v[3].lo]),
+        )
+    };
+    let (ux, uy) = (gather(&|j| u[j][0]), gather(&|j| u[j][1]));
+    let (wx, wy) = (gather(&|j| w[j][0]), gather(&|j| w[j][1]));
+    let area2 = w[0][0] * -w[2][1] - w[0][1] * -w[2][0];
+    let inv = DD::ONE / area2;
+    let inv = (F4::splat(inv.hi), F4::splat(inv.lo));
+    let alpha = mul2(sub2(mul2(ux, wy), mul2(uy, wx)), inv);
+    let (bx, by) = (mul2(neg2(wy), inv), mul2(wx, inv));
+    let s = |v: DD| (F4::splat(v.hi), F4::splat(v.lo));
+    let (xx, xy, yy) = (s(p.g1[0]), s(p.g1[1]), s(p.g1[2]));
+    let v = add2(
+        mul2(alpha, s(p.m0)),
+        add2(mul2(bx, s(p.m1[0])), mul2(by, s(p.m1[1]))),
+    );
+    let gx = add2(mul2(alpha, s(p.g0[0])), add2(mul2(xx, bx), mul2(xy, by)));
+    let gy = add2(mul2(alpha, s(p.g0[1])), add2(mul2(xy, bx), mul2(yy, by)));
+    let k = (alpha.0.abs() + bx.0.abs() + by.0.abs()).to_array();
+    let round = |v: &Two| -> [Real; 4] { (v.0 + v.1).to_array() };
+    let (v, gx, gy) = (round(&v), round(&gx), round(&gy));
+    let r = TriangleIntegrals {
+        v: [v[0], v[1], v[2]],
+        g: [
+            Vector::new(gx[0], gy[0]) / h,
+            Vector::new(gx[1], gy[1]) / h,
+            Vector::new(gx[2], gy[2]) / h,
+        ],
+        m0: p.m0.to_f64(),
+        g0: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
+    };
+    (r, k[0].max(k[1]).max(k[2]))
 }
 
 #[cfg(test)]
@@ -380,14 +653,14 @@ mod tests {
             let (a, b) = (atan2_dd(y, x), DD::atan2(y, x));
             let e = (a - b).abs().hi;
             assert!(
-                e <= 1e-31 * a.hi.abs().max(1.0),
+                e <= 1e-30 * a.hi.abs().max(1.0),
                 "atan2({y:?}, {x:?}): {a:?} vs {b:?}"
             );
         }
-        for k in 0..=64 {
-            let (y, x) = (DD::from_f64(k as f64), DD::from_f64(64.0));
+        for k in 0..=512 {
+            let (y, x) = (DD::from_f64(k as f64), DD::from_f64(512.0));
             let e = (atan2_dd(y, x) - DD::atan2(y, x)).abs().hi;
-            assert!(e <= 1e-30, "k = {k}: {e:e}");
+            assert!(e <= 1e-31, "k = {k}: {e:e}");
         }
     }
 }

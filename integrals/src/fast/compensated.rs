@@ -63,18 +63,37 @@ fn mul_c(x: Two, c: (Real, Real)) -> Two {
     (p, e + (x.0 * c.1 + x.1 * c.0))
 }
 
-/// `x·y` for two `(hi, lo)` values, to about 106 bits.
+/// `x·y` for two `(hi, lo)` values, to about 106 bits (not renormalised: the recurrence's
+/// sums keep their lo parts apart; [`mul2n`] where the next step takes the hi part for the
+/// value).
 #[inline(always)]
 pub(super) fn mul2(x: Two, y: Two) -> Two {
     let (p, e) = two_prod(x.0, y.0);
     (p, e + (x.0 * y.1 + x.1 * y.0))
 }
 
-/// `x + y`, to about 106 bits.
+/// `x + y`, to about 106 bits (not renormalised, as [`mul2`]).
 #[inline(always)]
 pub(super) fn add2(x: Two, y: Two) -> Two {
     let (s, e) = two_sum(x.0, y.0);
     (s, e + (x.1 + y.1))
+}
+
+/// [`mul2`] renormalised (`|lo| ≤ ulp(hi)/2`).
+#[inline(always)]
+pub(super) fn mul2n(x: Two, y: Two) -> Two {
+    let (p, e) = mul2(x, y);
+    let s = p + e;
+    (s, e - (s - p))
+}
+
+/// [`add2`] renormalised: after a cancellation of the hi parts the lo parts may be as large
+/// as the sum, and a square root's Newton step or a comparison takes the hi part for the
+/// value.
+#[inline(always)]
+pub(super) fn add2n(x: Two, y: Two) -> Two {
+    let (s, e) = add2(x, y);
+    two_sum(s, e)
 }
 
 /// `acc += c·x` (`Dot2`).
@@ -101,7 +120,7 @@ fn rho(d: Two, s: Two) -> Two {
 /// `x/y` for two `(hi, lo)` values, to about 106 bits (one correction of the quotient of the
 /// hi parts by the exact remainder).
 #[inline(always)]
-fn div2(x: Two, y: Two) -> Two {
+pub(super) fn div2(x: Two, y: Two) -> Two {
     let q = x.0 / y.0;
     let (p, e) = two_prod(q, y.0);
     let r = ((x.0 - p) - e) + (x.1 - q * y.1);
@@ -205,22 +224,16 @@ fn ln_ratio2(n: Two, d: Two) -> Two {
     }
     let l1p = mul2(s, series);
     let ja = j.to_array();
-    let table = |part: usize| {
-        F4::from(ja.map(|j| {
-            let e = LN_64THS[(j as i64 + 19).clamp(0, 46) as usize];
-            if part == 0 {
-                e.0
-            } else {
-                e.1
-            }
-        }))
-    };
+    // (Written out: `array::map`'s closures are left out of line.)
+    let e = |l: usize| LN_64THS[(ja[l] as i64 + 19).clamp(0, 46) as usize];
+    let (e0, e1, e2, e3) = (e(0), e(1), e(2), e(3));
+    let table = (
+        F4::from([e0.0, e1.0, e2.0, e3.0]),
+        F4::from([e0.1, e1.1, e2.1, e3.1]),
+    );
     let kl = two_prod(k, F4::splat(DD::LN_2.hi));
     let kl = (kl.0, kl.1 + k * F4::splat(DD::LN_2.lo));
-    let sum = add2(
-        add2(kl, (table(0), table(1))),
-        (l1p.0 + l1p.0, l1p.1 + l1p.1),
-    );
+    let sum = add2(add2(kl, table), (l1p.0 + l1p.0, l1p.1 + l1p.1));
     two_sum(sum.0, sum.1)
 }
 
