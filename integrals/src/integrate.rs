@@ -99,8 +99,9 @@ fn value_with_full<K: Kernel>(
 ) -> Result<Real, IntegralError> {
     if precision == Precision::Exact && fast::checked_applies::<K>() {
         let c = fast::checked::checked::<K, { Terms::VALUE.bits() }>(tri, x, h);
+        let m0 = c.p.m0.to_f64();
         // (No gradient: its check always holds.)
-        if let Some(m0) = settled(&c, Real::INFINITY, 0.0).then(|| c.p.m0.to_f64()) {
+        if m0.is_finite() && settled(&c, Real::INFINITY, 0.0) {
             return Ok(m0);
         }
     }
@@ -176,11 +177,13 @@ fn value_and_gradient_inner<K: Kernel>(
     if precision == Precision::Exact && fast::checked_applies::<K>() {
         let c = fast::checked::checked::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h);
         let hg = c.p.g0[0].hi.abs().max(c.p.g0[1].hi.abs());
-        if settled(&c, hg, 0.0) {
-            return Ok(ValueGradient {
-                value: c.p.m0.to_f64(),
-                gradient: Vector::new(c.p.g0[0].to_f64(), c.p.g0[1].to_f64()) / h,
-            });
+        let r = ValueGradient {
+            value: c.p.m0.to_f64(),
+            gradient: Vector::new(c.p.g0[0].to_f64(), c.p.g0[1].to_f64()) / h,
+        };
+        let finite = (r.value + r.gradient.x + r.gradient.y).is_finite();
+        if finite && settled(&c, hg, 0.0) {
+            return Ok(r);
         }
     }
     if precision == Precision::Fast {

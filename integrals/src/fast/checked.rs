@@ -14,15 +14,15 @@
 //! - the chord sums, by [`super::compensated::chord_sums`];
 //! - the assembly of [`super::one_zone::assemble`], the angle sum by the complex product of
 //!   the chords' `(x + iy)` and one double-double `atan2` ([`atan2_dd`]), and the barycentric
-//!   weights (by the caller, `crate::integrate`).
+//!   weights ([`barycentric`]).
 //!
-//! What is left at `f64` precision is below `1e-18` absolute (the tails of the `ln` and
-//! `atan` series). The result also carries the magnitudes of the terms it was summed from
+//! What is left at `f64` precision is below `1e-20` absolute (the tail of the `atan` series
+//! beyond `r⁵`). The result also carries the magnitudes of the terms it was summed from
 //! ([`Checked::scale`]): the caller's check that the double-double cancellation left the
 //! digits it promises (it fails only for results below ~1e-16, the deepest grazing caps,
 //! which the general path's direct forms take).
 
-use super::compensated::{add2, add2n, chord_sums, div2, mul2, mul2n, two_prod, Two};
+use super::compensated::{add2, add2n, chord_sums, div2, mul2, mul2n, splat_pair, sqrt2, Two};
 use super::one_zone::{edge_lanes, meets, Meets, Whole};
 use super::simd::half_turns;
 use super::{prepare, Status, F4};
@@ -41,6 +41,8 @@ pub(crate) struct Checked {
     pub p: Primitives<DD>,
     pub u: [V2<DD>; 3],
     pub w: [V2<DD>; 3],
+    /// The doubled signed area `w₀ × (−w₂)` of the frame.
+    pub area2: DD,
     pub scale: [Real; 2],
 }
 
@@ -348,8 +350,9 @@ pub(crate) fn atan2_dd(y: DD, x: DD) -> DD {
 }
 
 /// `u = (v − x)/h` and `w = (vⱼ − vᵢ)/h` (edges `(0, 1)`, `(1, 2)`, `(2, 0)`) in
-/// double-double: the differences exact, times `1/h` to about 106 bits.
-fn frame_dd(tri: &Triangle, x: Point, h: Real) -> ([V2<DD>; 3], [V2<DD>; 3]) {
+/// double-double (the differences exact, times `1/h` to about 106 bits), and the doubled
+/// signed area `w₀ × (−w₂)`.
+fn frame_dd(tri: &Triangle, x: Point, h: Real) -> ([V2<DD>; 3], [V2<DD>; 3], DD) {
     let v = &tri.vertices;
     // (Times `1/h` in double-double: a division per coordinate costs more. Written out:
     // `array::map`'s closures are left out of line.)
@@ -358,12 +361,21 @@ fn frame_dd(tri: &Triangle, x: Point, h: Real) -> ([V2<DD>; 3], [V2<DD>; 3]) {
     let u = [at(&v[0]), at(&v[1]), at(&v[2])];
     let edge = |a: &Point, b: &Point| [DD::diff(b.x, a.x) * ih, DD::diff(b.y, a.y) * ih];
     let w = [edge(&v[0], &v[1]), edge(&v[1], &v[2]), edge(&v[2], &v[0])];
-    (u, w)
+    let area2 = w[0][0] * -w[2][1] - w[0][1] * -w[2][0];
+    (u, w, area2)
 }
 
-/// `v` in both parts of every lane.
+/// `v` in every lane.
 fn splat2(v: Real) -> Two {
-    (F4::splat(v), F4::splat(0.0))
+    splat_pair((v, 0.0))
+}
+
+/// Four double-doubles as `(hi, lo)` lanes.
+fn lanes_of(v: [DD; 4]) -> Two {
+    (
+        F4::from([v[0].hi, v[1].hi, v[2].hi, v[3].hi]),
+        F4::from([v[0].lo, v[1].lo, v[2].lo, v[3].lo]),
+    )
 }
 
 fn neg2(x: Two) -> Two {
@@ -377,16 +389,6 @@ fn sub2(x: Two, y: Two) -> Two {
 /// `m ? a : b`, lane by lane.
 fn sel2(m: F4, a: Two, b: Two) -> Two {
     (m.select(a.0, b.0), m.select(a.1, b.1))
-}
-
-/// `√x` (one Newton correction of the `f64` root), 0 where `x ≤ 0` (a chord's line at or
-/// beyond the support circle in double-double, though not in `f64`: an empty chord).
-fn sqrt2(x: Two) -> Two {
-    let pos = x.0.simd_gt(F4::splat(0.0));
-    let r = pos.select(x.0, F4::splat(1.0)).sqrt();
-    let (rr, er) = two_prod(r, r);
-    let root = (r, (((x.0 - rr) - er) + x.1) / (r + r));
-    sel2(pos, root, splat2(0.0))
 }
 
 /// `v` clamped to `[−t, t]` (by the hi parts: at a tie the chord's end moves by less than an
@@ -431,18 +433,12 @@ struct ChordLanes {
 }
 
 fn chord_lanes(u: &[V2<DD>; 3], w: &[V2<DD>; 3], live: F4) -> ChordLanes {
-    let gather = |v: [&DD; 4]| -> Two {
-        (
-            F4::from([v[0].hi, v[1].hi, v[2].hi, v[3].hi]),
-            F4::from([v[0].lo, v[1].lo, v[2].lo, v[3].lo]),
-        )
-    };
     let at = |p: &[V2<DD>; 3], shift: usize, c: usize| {
-        gather([
-            &p[shift % 3][c],
-            &p[(1 + shift) % 3][c],
-            &p[(2 + shift) % 3][c],
-            &p[shift % 3][c],
+        lanes_of([
+            p[shift % 3][c],
+            p[(1 + shift) % 3][c],
+            p[(2 + shift) % 3][c],
+            p[shift % 3][c],
         ])
     };
     let (px, py, qx, qy) = (at(u, 0, 0), at(u, 0, 1), at(u, 1, 0), at(u, 1, 1));
@@ -458,6 +454,8 @@ fn chord_lanes(u: &[V2<DD>; 3], w: &[V2<DD>; 3], live: F4) -> ChordLanes {
     let d = mul2n(cr, il);
     let d2 = mul2n(d, d);
     // (Not live: d² may exceed 1; the lanes are replaced below.)
+    // (√ of a non-positive `1 − d²` is 0: a chord's line at or beyond the support circle in
+    // double-double, though not in `f64`, gives an empty chord.)
     let t = sqrt2(sub2(splat2(1.0), d2));
     let a = clamp2(mul2n(add2n(mul2n(px, wx), mul2n(py, wy)), il), t);
     let b = clamp2(mul2n(add2n(mul2n(qx, wx), mul2n(qy, wy)), il), t);
@@ -501,6 +499,7 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
         p: Primitives::zero(),
         u: zero,
         w: zero,
+        area2: DD::ZERO,
         scale: [0.0; 2],
     };
     let (corners, area2) = match prepare(tri, x, h) {
@@ -513,10 +512,11 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
     let (live, whole) = match meets::<Whole<K, true>, TM>(&g, &corners, area2, 1.0) {
         Meets::Settled(f) if f.status == Status::Disc => {
             // (The frame for the barycentric weights of the whole disc.)
-            let (u, w) = frame_dd(tri, x, h);
+            let (u, w, area2) = frame_dd(tri, x, h);
             return Checked {
                 u,
                 w,
+                area2,
                 p: Primitives::full_support::<K>(),
                 ..none(Status::Disc)
             };
@@ -525,16 +525,13 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
         Meets::Chords { live, whole, .. } => (live, whole),
     };
     let terms = Terms::from_bits(TM);
-    let (u, w) = frame_dd(tri, x, h);
+    let (u, w, area_dd) = frame_dd(tri, x, h);
     let c = chord_lanes(&u, &w, live);
     // Whether the particle is inside the triangle, from the double-double cross products
     // (the winding number must agree with the chords' angles, which come from them): a
     // particle within `f64` rounding of an edge's line may fall on either side. Exactly on
     // a line, or a doubled area whose sign the rounding may have flipped: the general path.
     let sides = [lane(&c.cr, 0), lane(&c.cr, 1), lane(&c.cr, 2)];
-    let area_dd = u[0][0] * u[1][1] - u[0][1] * u[1][0]
-        + (u[1][0] * u[2][1] - u[1][1] * u[2][0])
-        + (u[2][0] * u[0][1] - u[2][1] * u[0][0]);
     if sides.iter().any(|c| c.hi == 0.0) || area_dd.hi * area2 <= 0.0 {
         return none(Status::Fallback);
     }
@@ -542,9 +539,8 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
     let [m0s, m1s, ws, fs] = chord_sums::<Whole<K, true>, TM>(live, c.d, c.a, c.b);
     let mut m0 = hsum(m0s);
     // The magnitudes of the terms (their hi parts; lane 3 is zero).
-    let lanes_sum = |v: F4| v.reduce_add();
-    let mut sv = lanes_sum(m0s.0.abs() + m1s.0.abs());
-    let sg = lanes_sum(ws.0.abs() * (F4::splat(1.0) + c.d.0.abs()) + fs.0.abs());
+    let mut sv = (m0s.0.abs() + m1s.0.abs()).reduce_add();
+    let sg = (ws.0.abs() * (F4::splat(1.0) + c.d.0.abs()) + fs.0.abs()).reduce_add();
     if !whole {
         // M0: −F(1) Θ plus the winding number times the disc (`2π F(1) = 1`).
         let Some(theta) = angle_sum_dd(&c) else {
@@ -585,6 +581,7 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
         p,
         u,
         w,
+        area2: area_dd,
         scale: [sv, sg + sv],
     }
 }
@@ -596,21 +593,13 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
 /// weights amplify the primitives' errors).
 pub(crate) fn barycentric(c: &Checked, h: Real) -> (TriangleIntegrals, Real) {
     let (u, w, p) = (&c.u, &c.w, &c.p);
-    let gather = |f: &dyn Fn(usize) -> DD| -> Two {
-        let v = [f(1), f(2), f(0), f(1)];
-        (
-            F4::from([v[0].hi, v[1].hi, v[2].hi, v[3].hi]),
-            F4::from([v[0].lo, v[1].lo, v[2].lo, v[3].lo]),
-        )
-    };
-    let (ux, uy) = (gather(&|j| u[j][0]), gather(&|j| u[j][1]));
-    let (wx, wy) = (gather(&|j| w[j][0]), gather(&|j| w[j][1]));
-    let area2 = w[0][0] * -w[2][1] - w[0][1] * -w[2][0];
-    let inv = DD::ONE / area2;
-    let inv = (F4::splat(inv.hi), F4::splat(inv.lo));
+    // (Lane i holds the edge opposite vertex i, j = i + 1.)
+    let at = |p: &[V2<DD>; 3], k: usize| lanes_of([p[1][k], p[2][k], p[0][k], p[1][k]]);
+    let (ux, uy, wx, wy) = (at(u, 0), at(u, 1), at(w, 0), at(w, 1));
+    let s = |v: DD| splat_pair((v.hi, v.lo));
+    let inv = s(DD::ONE / c.area2);
     let alpha = mul2(sub2(mul2(ux, wy), mul2(uy, wx)), inv);
     let (bx, by) = (mul2(neg2(wy), inv), mul2(wx, inv));
-    let s = |v: DD| (F4::splat(v.hi), F4::splat(v.lo));
     let (xx, xy, yy) = (s(p.g1[0]), s(p.g1[1]), s(p.g1[2]));
     let v = add2(
         mul2(alpha, s(p.m0)),

@@ -104,17 +104,30 @@ fn mac2(acc: &mut Two, c: (Real, Real), x: Two) {
     }
 }
 
-/// `ρ = √(d² + s²)` as `(hi, lo)`: the square root of the sum formed to about 106 bits, and
-/// one Newton correction `δ = (h − r² + l)/(2r)`.
+/// `c` in every lane.
+#[inline(always)]
+pub(super) fn splat_pair(c: (Real, Real)) -> Two {
+    (F4::splat(c.0), F4::splat(c.1))
+}
+
+/// `√x` to about 106 bits (one Newton correction `δ = (x − r²)/(2r)` of the `f64` root `r`),
+/// 0 where `x ≤ 0`.
+#[inline(always)]
+pub(super) fn sqrt2(x: Two) -> Two {
+    let pos = x.0.simd_gt(F4::splat(0.0));
+    let r = pos.select(x.0, F4::splat(1.0)).sqrt();
+    let (rr, er) = two_prod(r, r);
+    let root = (r, (((x.0 - rr) - er) + x.1) / (r + r));
+    (
+        pos.select(root.0, F4::splat(0.0)),
+        pos.select(root.1, F4::splat(0.0)),
+    )
+}
+
+/// `ρ = √(d² + s²)` as `(hi, lo)`: the sum formed to about 106 bits, then [`sqrt2`].
 #[inline(always)]
 fn rho(d: Two, s: Two) -> Two {
-    let dd = mul2(d, d);
-    let ss = mul2(s, s);
-    let (h, l) = add2(dd, ss);
-    let r = h.sqrt();
-    let (rr, er) = two_prod(r, r);
-    let delta = (((h - rr) - er) + l) / (r + r);
-    (r, delta)
+    sqrt2(add2(mul2(d, d), mul2(s, s)))
 }
 
 /// `x/y` for two `(hi, lo)` values, to about 106 bits (one correction of the quotient of the
@@ -217,10 +230,9 @@ fn ln_ratio2(n: Two, d: Two) -> Two {
     let t = div2((m.0 - c, m.1), (c, F4::splat(0.0)));
     let s = div2(t, add2((F4::splat(2.0), F4::splat(0.0)), t));
     let s2 = mul2(s, s);
-    let splat = |c: (f64, f64)| (F4::splat(c.0), F4::splat(c.1));
-    let mut series = splat(ODD_RECIPROCALS[7]);
+    let mut series = splat_pair(ODD_RECIPROCALS[7]);
     for &r in ODD_RECIPROCALS[..7].iter().rev() {
-        series = add2(mul2(series, s2), splat(r));
+        series = add2(mul2(series, s2), splat_pair(r));
     }
     let l1p = mul2(s, series);
     let ja = j.to_array();
@@ -251,8 +263,8 @@ pub(super) fn chord_sums<P: Piece, const TM: u8>(live: F4, d: Two, sa: Two, sb: 
     let zz = (z, z);
     let d2 = mul2(d, d);
     let (ra, rb) = (rho(d, sa), rho(d, sb));
-    // Δ ln(s + ρ), each argument formed without cancellation (`delta_log4`'s selects), of
-    // the hi parts, plus the first-order correction for the lo parts.
+    // Δ ln(s + ρ), each argument formed without cancellation (`delta_log4`'s selects), by
+    // the double-double `ln_ratio2`.
     let lg = if Chord::<P, TM>::LOG {
         let (pos, neg) = (sa.0.simd_ge(z), sb.0.simd_le(z));
         let up = add2(sb, rb);
