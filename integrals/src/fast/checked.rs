@@ -22,12 +22,13 @@
 //! digits it promises (it fails only for results below ~1e-16, the deepest grazing caps,
 //! which the general path's direct forms take).
 
-use super::compensated::{add2, add2n, chord_sums, div2, mul2, mul2n, splat_pair, sqrt2, Two};
+use super::compensated::{
+    add2, add2n, chord_sums, div2, mul2, mul2n, splat_pair, sqrt2, two_prod, two_sum, Two,
+};
 use super::one_zone::{edge_lanes, meets, Meets, Whole};
-use super::simd::half_turns;
 use super::{prepare, Status, F4};
 use crate::dd::DD;
-use crate::edge::{Primitives, Terms, V2};
+use crate::edge::{Primitives, Terms};
 use crate::geometry::Triangle;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
@@ -39,16 +40,12 @@ use crate::results::TriangleIntegrals;
 pub(crate) struct Checked {
     pub status: Status,
     pub p: Primitives<DD>,
-    pub u: [V2<DD>; 3],
-    pub w: [V2<DD>; 3],
-    /// The doubled signed area `w₀ × (−w₂)` of the frame.
-    pub area2: DD,
+    pub frame: Frame,
     pub scale: [Real; 2],
 }
 
-/// `1/(2π)` and `2π` in double-double.
+/// `1/(2π)` in double-double.
 const INV_TAU: DD = DD::new(0.15915494309189535, -9.839338337591243e-18);
-const TAU: DD = DD::new(std::f64::consts::TAU, 2.4492935982947064e-16);
 
 /// `atan(k/256)`, `k = 0 … 256`, in double-double (computed with mpmath at 200 bits).
 #[allow(clippy::approx_constant)]
@@ -316,61 +313,80 @@ const ATAN_256THS: [DD; 257] = [
 const MINUS_THIRD: DD = DD::new(-0.3333333333333333, -1.850371707708594e-17);
 const FIFTH: DD = DD::new(0.2, -1.1102230246251566e-17);
 
-/// `atan2(y, x)` in `(−π, π]` to about 106 bits, for `(x, y) ≠ 0`: folded into the first
-/// octant (`n/m`, `n = min(|x|, |y|) ≤ m = max`), reduced by the nearest 256th `c`
-/// (`atan(n/m) = atan c + atan r`, `r = (n − cm)/(m + cn)`: one division, `|r| ≤ 1/512`), and
-/// `atan r = r − r³/3 + r⁵/5 + t`, the first three terms in double-double and the rest of
-/// the Taylor series, `|t| ≤ 1.6e-20`, in `f64` (the series is cut at `r¹⁵`, whose successor
-/// is below 1e-40).
-pub(crate) fn atan2_dd(y: DD, x: DD) -> DD {
-    let (ax, ay) = (x.abs(), y.abs());
-    let swap = ax.lt(ay);
-    let (num, den) = if swap { (ax, ay) } else { (ay, ax) };
-    let k = (num.hi / den.hi * 256.0).round().clamp(0.0, 256.0);
-    let c = k / 256.0;
-    let r = (num - den.mul_f64(c)) / (den + num.mul_f64(c));
-    let r2 = r * r;
-    let r3 = r2 * r;
-    let r5 = r3 * r2;
-    let t = [-1.0 / 7.0, 1.0 / 9.0, -1.0 / 11.0, 1.0 / 13.0, -1.0 / 15.0];
-    let tail = t.iter().rev().fold(0.0, |acc, &c| acc * r2.hi + c) * (r5.hi * r2.hi);
-    let odd = r3 * MINUS_THIRD + r5 * FIFTH + DD::from_f64(tail);
-    let mut a = ATAN_256THS[k as usize] + (r + odd);
-    if swap {
-        a = DD::FRAC_PI_2 - a;
-    }
-    if x.hi < 0.0 {
-        a = DD::PI - a;
-    }
-    if y.hi < 0.0 {
-        -a
-    } else {
-        a
-    }
+/// The frame `u = (v − x)/h`, `w = (vⱼ − vᵢ)/h` in double-double lanes (the differences
+/// exact, times `1/h` to about 106 bits), lane `i` for edge `i` (from vertex `i` to `j = i + 1`;
+/// lane 3 repeats lane 0): `p = uᵢ`, `q = uⱼ`, `w = wᵢ`, `wn = wⱼ`; and the doubled signed area
+/// `wᵢ × wⱼ` (every lane's is the same area; lane 2's, `w₂ × w₀`, is the one kept).
+#[derive(Clone, Copy)]
+pub(crate) struct Frame {
+    px: Two,
+    py: Two,
+    qx: Two,
+    qy: Two,
+    wx: Two,
+    wy: Two,
+    wnx: Two,
+    wny: Two,
+    area2: DD,
 }
 
-/// `u = (v − x)/h` and `w = (vⱼ − vᵢ)/h` (edges `(0, 1)`, `(1, 2)`, `(2, 0)`) in
-/// double-double (the differences exact, times `1/h` to about 106 bits), and the doubled
-/// signed area `w₀ × (−w₂)`.
-fn frame_dd(tri: &Triangle, x: Point, h: Real) -> ([V2<DD>; 3], [V2<DD>; 3], DD) {
-    let v = &tri.vertices;
-    // (Times `1/h` in double-double: a division per coordinate costs more. Written out:
-    // `array::map`'s closures are left out of line.)
-    let ih = DD::ONE.div_f64(h);
-    let at = |p: &Point| [DD::diff(p.x, x.x) * ih, DD::diff(p.y, x.y) * ih];
-    let u = [at(&v[0]), at(&v[1]), at(&v[2])];
-    let edge = |a: &Point, b: &Point| [DD::diff(b.x, a.x) * ih, DD::diff(b.y, a.y) * ih];
-    let w = [edge(&v[0], &v[1]), edge(&v[1], &v[2]), edge(&v[2], &v[0])];
-    let area2 = w[0][0] * -w[2][1] - w[0][1] * -w[2][0];
-    (u, w, area2)
+impl Frame {
+    const ZERO: Frame = {
+        let z = (F4::ZERO, F4::ZERO);
+        Frame {
+            px: z,
+            py: z,
+            qx: z,
+            qy: z,
+            wx: z,
+            wy: z,
+            wnx: z,
+            wny: z,
+            area2: DD::ZERO,
+        }
+    };
+
+    #[inline(always)]
+    fn new(tri: &Triangle, x: Point, h: Real) -> Frame {
+        let v = &tri.vertices;
+        let ih = DD::ONE.div_f64(h);
+        let ih = splat_pair((ih.hi, ih.lo));
+        let lanes = |c: fn(&Point) -> Real, o: usize| {
+            F4::from([
+                c(&v[o % 3]),
+                c(&v[(o + 1) % 3]),
+                c(&v[(o + 2) % 3]),
+                c(&v[o % 3]),
+            ])
+        };
+        let (x0, x1, x2) = (lanes(|p| p.x, 0), lanes(|p| p.x, 1), lanes(|p| p.x, 2));
+        let (y0, y1, y2) = (lanes(|p| p.y, 0), lanes(|p| p.y, 1), lanes(|p| p.y, 2));
+        let diff = |a: F4, b: F4| mul2n(two_sum(a, -b), ih);
+        let (ox, oy) = (F4::splat(x.x), F4::splat(x.y));
+        let (wx, wy, wnx, wny) = (diff(x1, x0), diff(y1, y0), diff(x2, x1), diff(y2, y1));
+        let area = sub2(mul2n(wx, wny), mul2n(wy, wnx));
+        Frame {
+            px: diff(x0, ox),
+            py: diff(y0, oy),
+            qx: diff(x1, ox),
+            qy: diff(y1, oy),
+            wx,
+            wy,
+            wnx,
+            wny,
+            area2: lane(&area, 2),
+        }
+    }
 }
 
 /// `v` in every lane.
+#[inline(always)]
 fn splat2(v: Real) -> Two {
     splat_pair((v, 0.0))
 }
 
 /// Four double-doubles as `(hi, lo)` lanes.
+#[inline(always)]
 fn lanes_of(v: [DD; 4]) -> Two {
     (
         F4::from([v[0].hi, v[1].hi, v[2].hi, v[3].hi]),
@@ -378,21 +394,25 @@ fn lanes_of(v: [DD; 4]) -> Two {
     )
 }
 
+#[inline(always)]
 fn neg2(x: Two) -> Two {
     (-x.0, -x.1)
 }
 
+#[inline(always)]
 fn sub2(x: Two, y: Two) -> Two {
     add2n(x, neg2(y))
 }
 
 /// `m ? a : b`, lane by lane.
+#[inline(always)]
 fn sel2(m: F4, a: Two, b: Two) -> Two {
     (m.select(a.0, b.0), m.select(a.1, b.1))
 }
 
 /// `v` clamped to `[−t, t]` (by the hi parts: at a tie the chord's end moves by less than an
 /// ulp of `t`, where the kernel and its derivatives vanish).
+#[inline(always)]
 fn clamp2(v: Two, t: Two) -> Two {
     let lo = v.0.simd_lt(-t.0);
     let hi = v.0.simd_gt(t.0);
@@ -400,12 +420,43 @@ fn clamp2(v: Two, t: Two) -> Two {
 }
 
 /// Lane `k` as a normalised double-double.
+#[inline(always)]
 fn lane(v: &Two, k: usize) -> DD {
     let (s, e) = crate::dd::two_sum(v.0.to_array()[k], v.1.to_array()[k]);
     DD::new(s, e)
 }
 
+/// The sums of lanes 0–2 of four values, as double-doubles (one transposition, the sums in
+/// lanes).
+#[inline(always)]
+fn reduce4(a: Two, b: Two, c: Two, d: Two) -> [DD; 4] {
+    let (ah, bh, ch, dh) = (
+        a.0.to_array(),
+        b.0.to_array(),
+        c.0.to_array(),
+        d.0.to_array(),
+    );
+    let (al, bl, cl, dl) = (
+        a.1.to_array(),
+        b.1.to_array(),
+        c.1.to_array(),
+        d.1.to_array(),
+    );
+    let col = |k: usize| {
+        (
+            F4::from([ah[k], bh[k], ch[k], dh[k]]),
+            F4::from([al[k], bl[k], cl[k], dl[k]]),
+        )
+    };
+    let (c0, c1, c2) = (col(0), col(1), col(2));
+    let s = add2(add2(c0, c1), c2);
+    let (hi, lo) = two_sum(s.0, s.1);
+    let (hi, lo) = (hi.to_array(), lo.to_array());
+    [0, 1, 2, 3].map(|k| DD::new(hi[k], lo[k]))
+}
+
 /// The sum of lanes 0–2 as one double-double.
+#[inline(always)]
 fn hsum(v: Two) -> DD {
     let (h, l) = (v.0.to_array(), v.1.to_array());
     let (s, e1) = crate::dd::two_sum(h[0], h[1]);
@@ -432,17 +483,9 @@ struct ChordLanes {
     x: Two,
 }
 
-fn chord_lanes(u: &[V2<DD>; 3], w: &[V2<DD>; 3], live: F4) -> ChordLanes {
-    let at = |p: &[V2<DD>; 3], shift: usize, c: usize| {
-        lanes_of([
-            p[shift % 3][c],
-            p[(1 + shift) % 3][c],
-            p[(2 + shift) % 3][c],
-            p[shift % 3][c],
-        ])
-    };
-    let (px, py, qx, qy) = (at(u, 0, 0), at(u, 0, 1), at(u, 1, 0), at(u, 1, 1));
-    let (wx, wy) = (at(w, 0, 0), at(w, 0, 1));
+#[inline(always)]
+fn chord_lanes(f: &Frame, live: F4) -> ChordLanes {
+    let (px, py, qx, qy, wx, wy) = (f.px, f.py, f.qx, f.qy, f.wx, f.wy);
     let il = {
         let len = sqrt2(add2n(mul2n(wx, wx), mul2n(wy, wy)));
         div2(splat2(1.0), len)
@@ -472,34 +515,76 @@ fn chord_lanes(u: &[V2<DD>; 3], w: &[V2<DD>; 3], live: F4) -> ChordLanes {
     }
 }
 
-/// `Σ θₖ` of the chords' angles `atan2(yₖ, xₖ)`, as [`super::simd::angle_sum`] forms it (the
-/// product of the `xₖ + i yₖ`, its half turns counted from the signs), in double-double;
-/// `None` where the product underflows (the general path decides).
-fn angle_sum_dd(c: &ChordLanes) -> Option<DD> {
-    let (mut re, mut im) = (lane(&c.x, 0), lane(&c.y, 0));
-    let mut turns = 0.0;
-    for k in 1..3 {
-        let (x, y) = (lane(&c.x, k), lane(&c.y, k));
-        let (nre, nim) = (re * x - im * y, re * y + im * x);
-        turns = half_turns::<Real>(turns, y.hi, im.hi, nim.hi);
-        (re, im) = (nre, nim);
-    }
-    if re.hi.abs() + im.hi.abs() < 1e-280 {
+/// The chords' angles `θₖ = atan2(yₖ, xₖ)` (each in `(−π, π)`: a chord subtends less than a
+/// half turn), by [`atan2_lanes`]; `None` where a lane has `x = y = 0` (the general path
+/// decides).
+#[inline(always)]
+fn angle_lanes(c: &ChordLanes) -> Option<Two> {
+    let z = F4::splat(0.0);
+    let den = c.x.0.abs().max(c.y.0.abs());
+    if den.simd_le(z).any() {
         return None;
     }
-    Some(atan2_dd(im, re) + TAU.mul_f64(turns))
+    Some(atan2_lanes(c.y, c.x))
+}
+
+/// `atan2(y, x)` in `(−π, π]` to about 106 bits, lane by lane, for `x > 0` or `y ≠ 0`
+/// (where `max(|x|, |y|)` has a positive hi part): folded into the first octant (`n/m`,
+/// `n = min(|x|, |y|) ≤ m = max`, by the hi parts), reduced by the nearest 256th `c`
+/// (`atan(n/m) = atan c + atan r`, `r = (n − cm)/(m + cn)`: one division, `|r| ≤ 1/512`
+/// but for rounding), and `atan r = r − r³/3 + r⁵/5 + t`, the first three terms in
+/// double-double and the rest of the Taylor series, `|t| ≤ 1.6e-20`, in `f64` (cut at `r¹⁵`,
+/// whose successor is below 1e-40).
+#[inline(always)]
+pub(crate) fn atan2_lanes(y: Two, x: Two) -> Two {
+    let z = F4::splat(0.0);
+    let (xneg, yneg) = (x.0.simd_lt(z), y.0.simd_lt(z));
+    let (ax, ay) = (sel2(xneg, neg2(x), x), sel2(yneg, neg2(y), y));
+    let swap = ax.0.simd_lt(ay.0);
+    let (num, den) = (sel2(swap, ax, ay), sel2(swap, ay, ax));
+    let k = (num.0 / den.0 * F4::splat(256.0))
+        .round()
+        .max(z)
+        .min(F4::splat(256.0));
+    let cst = k * F4::splat(1.0 / 256.0);
+    let scale = |v: Two| {
+        let (p, e) = two_prod(v.0, cst);
+        (p, e + v.1 * cst)
+    };
+    let r = div2(sub2(num, scale(den)), add2n(den, scale(num)));
+    let r2 = mul2(r, r);
+    let r3 = mul2(r2, r);
+    let r5 = mul2(r3, r2);
+    let t = [-1.0 / 7.0, 1.0 / 9.0, -1.0 / 11.0, 1.0 / 13.0, -1.0 / 15.0];
+    let tail = t.iter().rev().fold(z, |acc, &c| acc * r2.0 + F4::splat(c)) * (r5.0 * r2.0);
+    let odd = add2(
+        add2(
+            mul2(r3, splat_pair((MINUS_THIRD.hi, MINUS_THIRD.lo))),
+            mul2(r5, splat_pair((FIFTH.hi, FIFTH.lo))),
+        ),
+        (tail, z),
+    );
+    let ka = k.to_array();
+    let at = |l: usize| ATAN_256THS[ka[l] as usize];
+    let (t0, t1, t2, t3) = (at(0), at(1), at(2), at(3));
+    let table = lanes_of([t0, t1, t2, t3]);
+    let a = add2n(table, add2(r, odd));
+    let a = sel2(
+        swap,
+        sub2(splat_pair((DD::FRAC_PI_2.hi, DD::FRAC_PI_2.lo)), a),
+        a,
+    );
+    let a = sel2(xneg, sub2(splat_pair((DD::PI.hi, DD::PI.lo)), a), a);
+    sel2(yneg, neg2(a), a)
 }
 
 /// The default precision's path for a kernel of one piece, for the primitives `TM`
 /// (module docs).
 pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Checked {
-    let zero = [[DD::ZERO; 2]; 3];
     let none = |status| Checked {
         status,
         p: Primitives::zero(),
-        u: zero,
-        w: zero,
-        area2: DD::ZERO,
+        frame: Frame::ZERO,
         scale: [0.0; 2],
     };
     let (corners, area2) = match prepare(tri, x, h) {
@@ -512,11 +597,8 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
     let (live, whole) = match meets::<Whole<K, true>, TM>(&g, &corners, area2, 1.0) {
         Meets::Settled(f) if f.status == Status::Disc => {
             // (The frame for the barycentric weights of the whole disc.)
-            let (u, w, area2) = frame_dd(tri, x, h);
             return Checked {
-                u,
-                w,
-                area2,
+                frame: Frame::new(tri, x, h),
                 p: Primitives::full_support::<K>(),
                 ..none(Status::Disc)
             };
@@ -525,8 +607,9 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
         Meets::Chords { live, whole, .. } => (live, whole),
     };
     let terms = Terms::from_bits(TM);
-    let (u, w, area_dd) = frame_dd(tri, x, h);
-    let c = chord_lanes(&u, &w, live);
+    let frame = Frame::new(tri, x, h);
+    let area_dd = frame.area2;
+    let c = chord_lanes(&frame, live);
     // Whether the particle is inside the triangle, from the double-double cross products
     // (the winding number must agree with the chords' angles, which come from them): a
     // particle within `f64` rounding of an edge's line may fall on either side. Exactly on
@@ -537,51 +620,64 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
     }
     let cross_in = sides.iter().all(|c| c.hi * area2 > 0.0);
     let [m0s, m1s, ws, fs] = chord_sums::<Whole<K, true>, TM>(live, c.d, c.a, c.b);
-    let mut m0 = hsum(m0s);
     // The magnitudes of the terms (their hi parts; lane 3 is zero).
     let mut sv = (m0s.0.abs() + m1s.0.abs()).reduce_add();
     let sg = (ws.0.abs() * (F4::splat(1.0) + c.d.0.abs()) + fs.0.abs()).reduce_add();
-    if !whole {
-        // M0: −F(1) Θ plus the winding number times the disc (`2π F(1) = 1`).
-        let Some(theta) = angle_sum_dd(&c) else {
+    // M0 by chord: −F(1) θ (and below, the winding number times the disc, `2π F(1) = 1`).
+    let m0l = if whole {
+        m0s
+    } else {
+        let Some(theta) = angle_lanes(&c) else {
             return none(Status::Fallback);
         };
-        let open = m0 - INV_TAU * theta;
-        sv += (INV_TAU * theta).hi.abs() + 1.0;
-        m0 = if cross_in {
-            open + DD::from_f64(area2.signum())
-        } else {
-            open
-        };
-    }
+        let t = mul2(theta, splat_pair((INV_TAU.hi, INV_TAU.lo)));
+        sv += t.0.abs().reduce_add() + 1.0;
+        sub2(m0s, t)
+    };
     let flip = |v: DD| if area2 < 0.0 { -v } else { v };
+    let z = (F4::splat(0.0), F4::splat(0.0));
+    let dw = if terms.g1 { mul2(c.d, ws) } else { z };
+    let [mut m0, m1y, m1x, pp] = if terms.m1 || terms.g1 {
+        reduce4(m0l, mul2(c.ey, m1s), mul2(c.ex, m1s), dw)
+    } else {
+        [hsum(m0l), DD::ZERO, DD::ZERO, DD::ZERO]
+    };
+    if !whole && cross_in {
+        m0 = m0 + DD::from_f64(area2.signum());
+    }
     let mut p = Primitives {
         m0: flip(m0),
         ..Primitives::zero()
     };
     if terms.m1 {
-        p.m1 = [flip(hsum(mul2(c.ey, m1s))), flip(-hsum(mul2(c.ex, m1s)))];
+        p.m1 = [flip(m1y), flip(-m1x)];
     }
-    if terms.g0 {
-        p.g0 = [flip(-hsum(mul2(c.ey, ws))), flip(hsum(mul2(c.ex, ws)))];
-    }
-    if terms.g1 {
+    if terms.g0 || terms.g1 {
         // As `one_zone::assemble`: −Σ (d A ν⊗ν + ΔF e⊗ν) + M0 I by the double angle of ν.
-        let c2 = sub2(mul2(c.ex, c.ex), mul2(c.ey, c.ey));
-        let s2 = mul2(add2(c.ex, c.ex), c.ey);
-        let dw = mul2(c.d, ws);
-        let half = |v: DD| v.mul_f64(0.5);
-        let pp = half(hsum(dw));
-        let q = half(hsum(sub2(mul2(fs, s2), mul2(dw, c2))));
-        let r = half(hsum(add2(mul2(dw, s2), mul2(fs, c2))));
-        p.g1 = [flip(m0 - (pp + q)), flip(r), flip(m0 - (pp - q))];
+        let (q, r) = if terms.g1 {
+            let c2 = sub2(mul2(c.ex, c.ex), mul2(c.ey, c.ey));
+            let s2 = mul2(add2(c.ex, c.ex), c.ey);
+            (
+                sub2(mul2(fs, s2), mul2(dw, c2)),
+                add2(mul2(dw, s2), mul2(fs, c2)),
+            )
+        } else {
+            (z, z)
+        };
+        let [g0y, g0x, q, r] = reduce4(mul2(c.ey, ws), mul2(c.ex, ws), q, r);
+        if terms.g0 {
+            p.g0 = [flip(-g0y), flip(g0x)];
+        }
+        if terms.g1 {
+            let half = |v: DD| v.mul_f64(0.5);
+            let (pp, q, r) = (half(pp), half(q), half(r));
+            p.g1 = [flip(m0 - (pp + q)), flip(r), flip(m0 - (pp - q))];
+        }
     }
     Checked {
         status: Status::Edges,
         p,
-        u,
-        w,
-        area2: area_dd,
+        frame,
         scale: [sv, sg + sv],
     }
 }
@@ -592,12 +688,11 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
 /// double-double and each component rounded once; and `maxᵢ (|αᵢ| + |βᵢ|₁)` (how far the
 /// weights amplify the primitives' errors).
 pub(crate) fn barycentric(c: &Checked, h: Real) -> (TriangleIntegrals, Real) {
-    let (u, w, p) = (&c.u, &c.w, &c.p);
+    let (f, p) = (&c.frame, &c.p);
     // (Lane i holds the edge opposite vertex i, j = i + 1.)
-    let at = |p: &[V2<DD>; 3], k: usize| lanes_of([p[1][k], p[2][k], p[0][k], p[1][k]]);
-    let (ux, uy, wx, wy) = (at(u, 0), at(u, 1), at(w, 0), at(w, 1));
+    let (ux, uy, wx, wy) = (f.qx, f.qy, f.wnx, f.wny);
     let s = |v: DD| splat_pair((v.hi, v.lo));
-    let inv = s(DD::ONE / c.area2);
+    let inv = s(DD::ONE / f.area2);
     let alpha = mul2(sub2(mul2(ux, wy), mul2(uy, wx)), inv);
     let (bx, by) = (mul2(neg2(wy), inv), mul2(wx, inv));
     let (xx, xy, yy) = (s(p.g1[0]), s(p.g1[1]), s(p.g1[2]));
@@ -625,31 +720,50 @@ pub(crate) fn barycentric(c: &Checked, h: Real) -> (TriangleIntegrals, Real) {
 
 #[cfg(test)]
 mod tests {
-    use super::atan2_dd;
+    use super::{atan2_lanes, lanes_of};
     use crate::dd::DD;
 
-    /// `atan2_dd` against `DD::atan2` (Newton on `sin`/`cos`, independent) over every octant
-    /// and the table's half steps.
+    /// `atan2(y, x)` of four pairs by [`atan2_lanes`].
+    fn atan2_of(p: [(DD, DD); 4]) -> [DD; 4] {
+        let r = atan2_lanes(lanes_of(p.map(|p| p.0)), lanes_of(p.map(|p| p.1)));
+        let (h, l) = (r.0.to_array(), r.1.to_array());
+        [0, 1, 2, 3].map(|k| DD::from_f64(h[k]) + DD::from_f64(l[k]))
+    }
+
+    /// `atan2_lanes` against `DD::atan2` (Newton on `sin`/`cos`, independent) over every
+    /// octant, with lo parts, and the table's half steps.
     #[test]
     fn atan2_agrees_with_the_newton_form() {
         let mut s = 12345u64;
         let mut next = || super::super::simd::tests::lcg(&mut s) * 2.0 - 1.0;
-        for _ in 0..2000 {
-            let (y, x) = (
-                DD::from_f64(next()),
-                DD::from_f64(next()) + DD::from_f64(1e-20),
-            );
-            let (a, b) = (atan2_dd(y, x), DD::atan2(y, x));
-            let e = (a - b).abs().hi;
-            assert!(
-                e <= 1e-30 * a.hi.abs().max(1.0),
-                "atan2({y:?}, {x:?}): {a:?} vs {b:?}"
-            );
+        for _ in 0..500 {
+            let mut p = [(DD::ZERO, DD::ZERO); 4];
+            for q in &mut p {
+                let (y, x) = (next(), next());
+                *q = (
+                    DD::from_f64(y) + DD::from_f64(y * 1e-17 * next()),
+                    DD::from_f64(x) + DD::from_f64(1e-20),
+                );
+            }
+            for (a, (y, x)) in atan2_of(p).into_iter().zip(p) {
+                let b = DD::atan2(y, x);
+                let e = (a - b).abs().hi;
+                assert!(
+                    e <= 1e-30 * a.hi.abs().max(1.0),
+                    "atan2({y:?}, {x:?}): {a:?} vs {b:?}"
+                );
+            }
         }
-        for k in 0..=512 {
-            let (y, x) = (DD::from_f64(k as f64), DD::from_f64(512.0));
-            let e = (atan2_dd(y, x) - DD::atan2(y, x)).abs().hi;
-            assert!(e <= 1e-31, "k = {k}: {e:e}");
+        for k in (0..=512).step_by(4) {
+            let p = [0, 1, 2, 3].map(|j| {
+                let y = DD::from_f64((k + j) as f64);
+                let x = DD::from_f64(if j == 3 { -512.0 } else { 512.0 });
+                (y, x)
+            });
+            for (a, (y, x)) in atan2_of(p).into_iter().zip(p) {
+                let e = (a - DD::atan2(y, x)).abs().hi;
+                assert!(e <= 1e-31, "k = {k}: {e:e}");
+            }
         }
     }
 }

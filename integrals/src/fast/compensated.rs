@@ -190,24 +190,17 @@ const LN_64THS: [(f64, f64); 47] = [
     (0.3409265869705932, 1.7467136443544747e-17),
     (0.3519764231571782, -1.2953893030191963e-17),
 ];
-/// `1/(2n + 1)`, `n = 0 … 7`, in double-double (mpmath, 200 bits).
-const ODD_RECIPROCALS: [(f64, f64); 8] = [
-    (1.0, 0.0),
-    (0.3333333333333333, 1.850371707708594e-17),
-    (0.2, -1.1102230246251566e-17),
-    (0.14285714285714285, 7.93016446160826e-18),
-    (0.1111111111111111, 6.1679056923619804e-18),
-    (0.09090909090909091, -2.523234146875356e-18),
-    (0.07692307692307693, -4.270088556250602e-18),
-    (0.06666666666666667, 9.251858538542971e-19),
-];
+/// `1/3` and `1/5` in double-double (mpmath, 200 bits).
+const THIRD: (f64, f64) = (0.3333333333333333, 1.850371707708594e-17);
+const FIFTH: (f64, f64) = (0.2, -1.1102230246251566e-17);
 
 /// `ln(n/d)` for `(hi, lo)` lanes with positive normal hi parts, to about 106 bits:
-/// [`super::simd::ln_ratio4`]'s reduction (`n/d = 2ᵏ m`, `m ∈ [√½, √2)`, from the mantissas;
-/// exact) with the lo parts carried along; `m` as a `(hi, lo)` quotient, reduced by the
-/// nearest `c = 1 + j/64` (`ln m = ln c + ln(1 + t)`, `t = (m − c)/c`, `|t| ≤ 1/90`), and
-/// `ln(1 + t) = 2 atanh s = 2 Σ s²ⁿ⁺¹/(2n + 1)`, `s = t/(2 + t)` (`|s| < 0.0056`: eight terms
-/// leave less than `1e-38`), all in `(hi, lo)`.
+/// [`super::simd::ln_ratio4`]'s reduction (`n/d = 2ᵏ m`, `m = mₙ/m_d ∈ [√½, √2)`, from the
+/// mantissas; exact) with the lo parts carried along; `m` reduced by the nearest
+/// `c = 1 + j/64` (`ln m = ln c + 2 atanh s`, `s = (mₙ − c m_d)/(mₙ + c m_d)`, one division,
+/// `|s| < 0.0056`), and `atanh s = s + s³/3 + s⁵/5 + t`, the first three terms in `(hi, lo)`
+/// and the tail `t = s⁷/7 + … + s¹³/13` (below `2.6e-17`; its successor below `1e-33`) in
+/// `f64`.
 #[inline(always)]
 fn ln_ratio2(n: Two, d: Two) -> Two {
     let ((mn, en), (md, ed)) = (mantissa_exponent(n.0), mantissa_exponent(d.0));
@@ -223,18 +216,28 @@ fn ln_ratio2(n: Two, d: Two) -> Two {
         (ln - (big & (ln * half))) + (small & ln),
     );
     let k = (k + (big & F4::splat(1.0))) - (small & F4::splat(1.0));
-    let m = div2((mn, ln), (md, ld));
-    let j = ((m.0 - F4::splat(1.0)) * F4::splat(64.0)).round();
-    let c = F4::splat(1.0) + j / F4::splat(64.0);
-    // (m − c exact: Sterbenz.)
-    let t = div2((m.0 - c, m.1), (c, F4::splat(0.0)));
-    let s = div2(t, add2((F4::splat(2.0), F4::splat(0.0)), t));
+    let j = ((mn / md - F4::splat(1.0)) * F4::splat(64.0)).round();
+    let c = F4::splat(1.0) + j * F4::splat(1.0 / 64.0);
+    let cm = {
+        let (p, e) = two_prod(c, md);
+        (p, e + c * ld)
+    };
+    let s = div2(add2n((mn, ln), (-cm.0, -cm.1)), add2((mn, ln), cm));
     let s2 = mul2(s, s);
-    let mut series = splat_pair(ODD_RECIPROCALS[7]);
-    for &r in ODD_RECIPROCALS[..7].iter().rev() {
-        series = add2(mul2(series, s2), splat_pair(r));
-    }
-    let l1p = mul2(s, series);
+    let s3 = mul2(s2, s);
+    let s5 = mul2(s3, s2);
+    let x = s2.0;
+    let tail = s5.0
+        * x
+        * (F4::splat(1.0 / 7.0)
+            + x * (F4::splat(1.0 / 9.0) + x * (F4::splat(1.0 / 11.0) + x * (1.0 / 13.0))));
+    let atanh = add2(
+        s,
+        add2(
+            add2(mul2(s3, splat_pair(THIRD)), mul2(s5, splat_pair(FIFTH))),
+            (tail, F4::splat(0.0)),
+        ),
+    );
     let ja = j.to_array();
     // (Written out: `array::map`'s closures are left out of line.)
     let e = |l: usize| LN_64THS[(ja[l] as i64 + 19).clamp(0, 46) as usize];
@@ -245,7 +248,7 @@ fn ln_ratio2(n: Two, d: Two) -> Two {
     );
     let kl = two_prod(k, F4::splat(DD::LN_2.hi));
     let kl = (kl.0, kl.1 + k * F4::splat(DD::LN_2.lo));
-    let sum = add2(add2(kl, table), (l1p.0 + l1p.0, l1p.1 + l1p.1));
+    let sum = add2(add2(kl, table), (atanh.0 + atanh.0, atanh.1 + atanh.1));
     two_sum(sum.0, sum.1)
 }
 
