@@ -375,14 +375,20 @@ fn integrate_inner<K: Kernel>(
 /// to `hg`, the largest `h|G|` (at most `h∫_T|∇W|`; infinite for `M0` alone). Else the
 /// general path.
 fn settled(c: &fast::checked::Checked, hg: Real, k: Real) -> bool {
+    settled_parts(c.status, c.scale, c.p.m0.hi, hg, k)
+}
+
+/// [`settled`] from a result's parts: its status, the magnitudes of its terms and `M0`.
+#[inline]
+pub(crate) fn settled_parts(status: Status, scale: [Real; 2], m0: Real, hg: Real, k: Real) -> bool {
     // 2⁻⁹⁶.
     const EPS_DD: Real = 1.0 / (1u128 << 96) as Real;
     let within = |e: Real, abs: Real, size: Real| e <= abs && e <= 1e-12 * size.max(1e-20);
-    match c.status {
+    match status {
         Status::Zero | Status::Disc => true,
         Status::Edges => {
-            let [ev, eg] = c.scale.map(|s| EPS_DD * s * (1.0 + k));
-            within(ev, 2e-15, c.p.m0.hi.abs()) && within(eg, 1e-14, hg)
+            let [ev, eg] = scale.map(|s| EPS_DD * s * (1.0 + k));
+            within(ev, 2e-15, m0.abs()) && within(eg, 1e-14, hg)
         }
         Status::Fallback => false,
     }

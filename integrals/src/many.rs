@@ -7,8 +7,11 @@
 //! (the Wendland functions, `poly6`) or one the fast path sums as one-zone parts (the
 //! B-splines), four pairs share the SIMD lanes, one pair per lane (`crate::fast::pairs`):
 //! every lane does useful work, and how each triangle falls across its particle's support is
-//! a select instead of a branch. Pairs the fast path does not settle — and every pair for
-//! other kernels or with [`Precision::Exact`] — go through the per-pair entry point.
+//! a select instead of a branch. With [`Precision::Exact`] and a kernel of one piece, four
+//! pairs share the double-double lanes of the default path the same way
+//! (`crate::fast::checked::checked4`). Pairs the lanes do not settle — and every pair for
+//! other kernels, the B-splines with [`Precision::Exact`] included — go through the
+//! per-pair entry point.
 //!
 //! # Example
 //! ```
@@ -29,9 +32,11 @@
 use crate::edge::Terms;
 use crate::error::IntegralError;
 use crate::fast;
+use crate::fast::checked::{barycentric4, checked4};
 use crate::fast::pairs::{self, PairRef};
 use crate::fast::Status;
 use crate::geometry::Triangle;
+use crate::integrate::settled_parts;
 use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector, F4};
 use crate::reject;
@@ -58,9 +63,14 @@ impl Pair {
     }
 }
 
-/// Whether the four-pair lanes serve `K` at `precision`.
+/// Whether the four-pair lanes serve `K` at `precision`: the fast path's
+/// ([`pairs::fast4`]) or the default precision's double-double path
+/// ([`fast::checked::checked4`]).
 fn in_lanes<K: Kernel>(precision: Precision) -> bool {
-    precision == Precision::Fast && fast::in_lanes::<K>()
+    match precision {
+        Precision::Fast => fast::in_lanes::<K>(),
+        Precision::Exact => fast::checked_applies::<K>(),
+    }
 }
 
 /// Pushes one result per pair, in order: each group of four consecutive pairs is first
@@ -173,6 +183,31 @@ pub fn value_many<K: Kernel>(
         out,
         || Ok(0.0),
         |g, outside, out| {
+            if precision == Precision::Exact {
+                let c = checked4::<K, { Terms::VALUE.bits() }>(g);
+                for (l, p) in g.iter().enumerate() {
+                    let m0 = c.p[l].m0.to_f64();
+                    let s = c.status[l];
+                    out.push(match s {
+                        _ if outside & (1 << l) != 0 => Ok(0.0),
+                        Status::Zero => Ok(0.0),
+                        Status::Edges
+                            if m0.is_finite()
+                                && settled_parts(
+                                    s,
+                                    c.scale[l],
+                                    c.p[l].m0.hi,
+                                    Real::INFINITY,
+                                    0.0,
+                                ) =>
+                        {
+                            Ok(m0)
+                        }
+                        _ => value_with::<K>(p.0, p.1, p.2, precision),
+                    });
+                }
+                return;
+            }
             let lanes = pairs::fast4::<K, { Terms::VALUE.bits() }>(g);
             let (status, m0) = (lanes.status, lanes.m0());
             for l in 0..4 {
@@ -209,6 +244,26 @@ pub fn value_and_gradient_many<K: Kernel>(
         out,
         zero,
         |g, outside, out| {
+            if precision == Precision::Exact {
+                let c = checked4::<K, { Terms::VALUE_GRADIENT.bits() }>(g);
+                for (l, q) in g.iter().enumerate() {
+                    let (p, s, h) = (&c.p[l], c.status[l], q.2);
+                    let hg = p.g0[0].hi.abs().max(p.g0[1].hi.abs());
+                    let r = ValueGradient {
+                        value: p.m0.to_f64(),
+                        gradient: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
+                    };
+                    let fine = (r.value + r.gradient.x + r.gradient.y).is_finite()
+                        && settled_parts(s, c.scale[l], p.m0.hi, hg, 0.0);
+                    out.push(match s {
+                        _ if outside & (1 << l) != 0 => zero(),
+                        Status::Zero => zero(),
+                        Status::Edges if fine => Ok(r),
+                        _ => value_and_gradient_with::<K>(q.0, q.1, q.2, precision),
+                    });
+                }
+                return;
+            }
             let lanes = pairs::fast4::<K, { Terms::VALUE_GRADIENT.bits() }>(g);
             let (status, m0, [gx, gy]) = (lanes.status, lanes.m0(), lanes.gradient());
             let (g0x, g0y) = (lanes.g0[0].to_array(), lanes.g0[1].to_array());
@@ -248,6 +303,23 @@ pub fn integrate_many<K: Kernel>(
         out,
         || Ok(TriangleIntegrals::zero()),
         |g, outside, out| {
+            if precision == Precision::Exact {
+                let c = checked4::<K, { Terms::ALL.bits() }>(g);
+                let (full, k) = barycentric4(&c, [g[0].2, g[1].2, g[2].2, g[3].2]);
+                for l in 0..4 {
+                    let (r, s, h) = (&full[l], c.status[l], g[l].2);
+                    let hg = r.g.iter().fold(r.g0.amax(), |m, g| m.max(g.amax())) * h;
+                    let fine =
+                        r.is_finite() && settled_parts(s, c.scale[l], c.p[l].m0.hi, hg, k[l]);
+                    out.push(match s {
+                        _ if outside & (1 << l) != 0 => Ok(TriangleIntegrals::zero()),
+                        Status::Zero => Ok(TriangleIntegrals::zero()),
+                        Status::Edges if fine => Ok(*r),
+                        _ => integrate_with::<K>(g[l].0, g[l].1, g[l].2, precision),
+                    });
+                }
+                return;
+            }
             let lanes = pairs::fast4::<K, { Terms::ALL.bits() }>(g);
             let (status, full) = (lanes.status, lanes.barycentric(K::G1_DISC));
             for l in 0..4 {

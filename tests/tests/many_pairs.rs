@@ -2,9 +2,9 @@
 //! the per-pair ones: the same result for every pair — the same number (as `f64`, so up to the
 //! sign of a zero) or the same error — whatever the pairs beside it in its group of four.
 //!
-//! With `Precision::Fast` and a kernel of one piece (or the B-splines, as one-zone parts), four
-//! pairs share the SIMD lanes; the lanes repeat the per-pair path's arithmetic operation for
-//! operation, so nothing looser
+//! With `Precision::Fast` and a kernel of one piece (or the B-splines, as one-zone parts), and
+//! with `Precision::Exact` and a kernel of one piece, four pairs share the SIMD lanes; the
+//! lanes repeat the per-pair path's arithmetic operation for operation, so nothing looser
 //! than equality is asked. The pairs mix every way a triangle can fall across the support
 //! (outside, inside, straddling, containing it), the hard cases of the fast path's checks
 //! (particles on edges' lines and at vertices, vertices on the support circle, small
@@ -159,12 +159,14 @@ fn batches_equal_the_per_pair_entry_points() {
     }
 }
 
-/// `Exact` (pair by pair), on fewer pairs: it costs microseconds per pair.
+/// Every kernel, `Exact`: the kernels of one piece in double-double lanes
+/// (`fast::checked::checked4`), the B-splines pair by pair.
 #[test]
 fn exact_batches_equal_the_per_pair_entry_points() {
-    let pairs = pairs(400, 23);
-    check(BuiltIn::Wendland4, &pairs, Precision::Exact);
-    check(BuiltIn::Cubic, &pairs, Precision::Exact);
+    let pairs = pairs(6_000, 23);
+    for k in BuiltIn::ALL {
+        check(k, &pairs, Precision::Exact);
+    }
 }
 
 /// Every tail length (0 to 9 pairs), and the in-repo fixtures with their own kernels.

@@ -23,9 +23,10 @@
 //! which the general path's direct forms take).
 
 use super::compensated::{
-    add2, add2n, chord_sums, div2, mul2, mul2n, splat_pair, sqrt2, two_prod, two_sum, Two,
+    add2, add2n, chord_sums, div2, mul2, mul2n, rsqrt2, splat_pair, sqrt2, two_prod, two_sum, Two,
 };
 use super::one_zone::{edge_lanes, meets, Meets, Whole};
+use super::pairs::PairRef;
 use super::{prepare, Status, F4};
 use crate::dd::DD;
 use crate::edge::{Primitives, Terms};
@@ -327,7 +328,7 @@ pub(crate) struct Frame {
     wy: Two,
     wnx: Two,
     wny: Two,
-    area2: DD,
+    area: Two,
 }
 
 impl Frame {
@@ -342,15 +343,15 @@ impl Frame {
             wy: z,
             wnx: z,
             wny: z,
-            area2: DD::ZERO,
+            area: z,
         }
     };
 
+    /// One pair's frame, edge `i` in lane `i`.
     #[inline(always)]
     fn new(tri: &Triangle, x: Point, h: Real) -> Frame {
         let v = &tri.vertices;
         let ih = DD::ONE.div_f64(h);
-        let ih = splat_pair((ih.hi, ih.lo));
         let lanes = |c: fn(&Point) -> Real, o: usize| {
             F4::from([
                 c(&v[o % 3]),
@@ -359,23 +360,43 @@ impl Frame {
                 c(&v[o % 3]),
             ])
         };
-        let (x0, x1, x2) = (lanes(|p| p.x, 0), lanes(|p| p.x, 1), lanes(|p| p.x, 2));
-        let (y0, y1, y2) = (lanes(|p| p.y, 0), lanes(|p| p.y, 1), lanes(|p| p.y, 2));
+        Frame::from_lanes(
+            [lanes(|p| p.x, 0), lanes(|p| p.x, 1), lanes(|p| p.x, 2)],
+            [lanes(|p| p.y, 0), lanes(|p| p.y, 1), lanes(|p| p.y, 2)],
+            F4::splat(x.x),
+            F4::splat(x.y),
+            splat_pair((ih.hi, ih.lo)),
+        )
+    }
+
+    /// The frame from an edge's vertices `i`, `j = i + 1`, `j + 1` in lanes (`x`, `y`),
+    /// the particle `(ox, oy)` and `1/h`.
+    #[inline(always)]
+    fn from_lanes(x: [F4; 3], y: [F4; 3], ox: F4, oy: F4, ih: Two) -> Frame {
         let diff = |a: F4, b: F4| mul2n(two_sum(a, -b), ih);
-        let (ox, oy) = (F4::splat(x.x), F4::splat(x.y));
-        let (wx, wy, wnx, wny) = (diff(x1, x0), diff(y1, y0), diff(x2, x1), diff(y2, y1));
-        let area = sub2(mul2n(wx, wny), mul2n(wy, wnx));
+        let (wx, wy, wnx, wny) = (
+            diff(x[1], x[0]),
+            diff(y[1], y[0]),
+            diff(x[2], x[1]),
+            diff(y[2], y[1]),
+        );
         Frame {
-            px: diff(x0, ox),
-            py: diff(y0, oy),
-            qx: diff(x1, ox),
-            qy: diff(y1, oy),
+            px: diff(x[0], ox),
+            py: diff(y[0], oy),
+            qx: diff(x[1], ox),
+            qy: diff(y[1], oy),
             wx,
             wy,
             wnx,
             wny,
-            area2: lane(&area, 2),
+            area: sub2(mul2n(wx, wny), mul2n(wy, wnx)),
         }
+    }
+
+    /// One pair's doubled area (lane 2's, `w₂ × w₀`).
+    #[inline(always)]
+    fn area2(&self) -> DD {
+        lane(&self.area, 2)
     }
 }
 
@@ -455,16 +476,6 @@ fn reduce4(a: Two, b: Two, c: Two, d: Two) -> [DD; 4] {
     [0, 1, 2, 3].map(|k| DD::new(hi[k], lo[k]))
 }
 
-/// The sum of lanes 0–2 as one double-double.
-#[inline(always)]
-fn hsum(v: Two) -> DD {
-    let (h, l) = (v.0.to_array(), v.1.to_array());
-    let (s, e1) = crate::dd::two_sum(h[0], h[1]);
-    let (s, e2) = crate::dd::two_sum(s, h[2]);
-    let (s, e) = crate::dd::two_sum(s, (e1 + e2) + ((l[0] + l[1]) + l[2]));
-    DD::new(s, e)
-}
-
 /// The three chords in lanes (edge `i` in lane `i`; lane 3 a copy of edge 0, never live),
 /// double-double: the edge's direction `e`, the cross product `u × w` from the vertex
 /// nearer the particle (its sign says the particle's side), the line's signed distance `d`,
@@ -486,10 +497,7 @@ struct ChordLanes {
 #[inline(always)]
 fn chord_lanes(f: &Frame, live: F4) -> ChordLanes {
     let (px, py, qx, qy, wx, wy) = (f.px, f.py, f.qx, f.qy, f.wx, f.wy);
-    let il = {
-        let len = sqrt2(add2n(mul2n(wx, wx), mul2n(wy, wy)));
-        div2(splat2(1.0), len)
-    };
+    let il = rsqrt2(add2n(mul2n(wx, wx), mul2n(wy, wy)));
     let (ex, ey) = (mul2n(wx, il), mul2n(wy, il));
     let near = (px.0 * px.0 + py.0 * py.0).simd_le(qx.0 * qx.0 + qy.0 * qy.0);
     let (nx, ny) = (sel2(near, px, qx), sel2(near, py, qy));
@@ -513,19 +521,6 @@ fn chord_lanes(f: &Frame, live: F4) -> ChordLanes {
         y: sel2(live, y, splat2(0.0)),
         x: sel2(live, x, splat2(1.0)),
     }
-}
-
-/// The chords' angles `θₖ = atan2(yₖ, xₖ)` (each in `(−π, π)`: a chord subtends less than a
-/// half turn), by [`atan2_lanes`]; `None` where a lane has `x = y = 0` (the general path
-/// decides).
-#[inline(always)]
-fn angle_lanes(c: &ChordLanes) -> Option<Two> {
-    let z = F4::splat(0.0);
-    let den = c.x.0.abs().max(c.y.0.abs());
-    if den.simd_le(z).any() {
-        return None;
-    }
-    Some(atan2_lanes(c.y, c.x))
 }
 
 /// `atan2(y, x)` in `(−π, π]` to about 106 bits, lane by lane, for `x > 0` or `y ≠ 0`
@@ -578,6 +573,109 @@ pub(crate) fn atan2_lanes(y: Two, x: Two) -> Two {
     sel2(yneg, neg2(a), a)
 }
 
+/// What the chords of one edge per lane contribute ([`edge_sums`]): the eight sums the
+/// primitives are assembled from ([`finish`]: `M0` by chord, `ey m1`, `ex m1`, `d w`,
+/// `ey w`, `ex w`, and `G1`'s two double-angle sums; those `TM` does not need are zero), the
+/// magnitudes of the terms (values, angles, gradients: hi parts), the cross products `u × w`
+/// (the particle's side) and where an angle's `(y, x)` is zero.
+struct EdgeSums {
+    q: [Two; 8],
+    sv: F4,
+    st: F4,
+    sg: F4,
+    cr: Two,
+    no_angle: F4,
+}
+
+/// One edge per lane: its chord ([`chord_lanes`]), sums ([`chord_sums`]) and, in the lanes
+/// not `whole` (a triangle inside the support needs no angles), its angle.
+#[inline(always)]
+fn edge_sums<K: Kernel, const TM: u8>(f: &Frame, live: F4, whole: F4) -> EdgeSums {
+    let terms = Terms::from_bits(TM);
+    let zf = F4::splat(0.0);
+    let z = (zf, zf);
+    let c = chord_lanes(f, live);
+    let [m0s, m1s, ws, fs] = chord_sums::<Whole<K, true>, TM>(live, c.d, c.a, c.b);
+    let (m0l, st, no_angle) = if whole.all() {
+        (m0s, zf, zf.simd_ne(zf))
+    } else {
+        // −F(1) θ (the winding number times the disc, `2π F(1) = 1`, in `finish`).
+        let den = c.x.0.abs().max(c.y.0.abs());
+        let t = mul2(atan2_lanes(c.y, c.x), splat_pair((INV_TAU.hi, INV_TAU.lo)));
+        (
+            sel2(whole, m0s, sub2(m0s, t)),
+            whole.select(zf, t.0.abs()),
+            den.simd_le(zf) & !whole,
+        )
+    };
+    let dw = if terms.g1 { mul2(c.d, ws) } else { z };
+    let (m1y, m1x) = if terms.m1 {
+        (mul2(c.ey, m1s), mul2(c.ex, m1s))
+    } else {
+        (z, z)
+    };
+    let (g0y, g0x) = if terms.g0 || terms.g1 {
+        (mul2(c.ey, ws), mul2(c.ex, ws))
+    } else {
+        (z, z)
+    };
+    // As `one_zone::assemble`: −Σ (d A ν⊗ν + ΔF e⊗ν) + M0 I by the double angle of ν.
+    let (gq, gr) = if terms.g1 {
+        let c2 = sub2(mul2(c.ex, c.ex), mul2(c.ey, c.ey));
+        let s2 = mul2(add2(c.ex, c.ex), c.ey);
+        (
+            sub2(mul2(fs, s2), mul2(dw, c2)),
+            add2(mul2(dw, s2), mul2(fs, c2)),
+        )
+    } else {
+        (z, z)
+    };
+    EdgeSums {
+        q: [m0l, m1y, m1x, dw, g0y, g0x, gq, gr],
+        sv: m0s.0.abs() + m1s.0.abs(),
+        st,
+        sg: ws.0.abs() * (F4::splat(1.0) + c.d.0.abs()) + fs.0.abs(),
+        cr: c.cr,
+        no_angle,
+    }
+}
+
+/// The primitives of one pair from its eight sums over the edges ([`EdgeSums::q`], each
+/// normalised), whether no angles were needed (`whole`) and the particle is inside
+/// (`cross_in`), and the sign of the doubled area.
+#[inline(always)]
+fn finish<const TM: u8>(sums: [DD; 8], whole: bool, cross_in: bool, area2: Real) -> Primitives<DD> {
+    let terms = Terms::from_bits(TM);
+    let [mut m0, m1y, m1x, pp, g0y, g0x, q, r] = sums;
+    if !whole && cross_in {
+        m0 = m0 + DD::from_f64(area2.signum());
+    }
+    let flip = |v: DD| if area2 < 0.0 { -v } else { v };
+    let mut p = Primitives {
+        m0: flip(m0),
+        ..Primitives::zero()
+    };
+    if terms.m1 {
+        p.m1 = [flip(m1y), flip(-m1x)];
+    }
+    if terms.g0 {
+        p.g0 = [flip(-g0y), flip(g0x)];
+    }
+    if terms.g1 {
+        let half = |v: DD| v.mul_f64(0.5);
+        let (pp, q, r) = (half(pp), half(q), half(r));
+        p.g1 = [flip(m0 - (pp + q)), flip(r), flip(m0 - (pp - q))];
+    }
+    p
+}
+
+/// `(a + b) + c` of the lanes' hi parts, in that order (the same in one pair's lanes and in
+/// four pairs').
+#[inline(always)]
+fn sum3(v: [Real; 3]) -> Real {
+    (v[0] + v[1]) + v[2]
+}
+
 /// The default precision's path for a kernel of one piece, for the primitives `TM`
 /// (module docs).
 pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Checked {
@@ -608,101 +706,204 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
     };
     let terms = Terms::from_bits(TM);
     let frame = Frame::new(tri, x, h);
-    let area_dd = frame.area2;
-    let c = chord_lanes(&frame, live);
+    let area_dd = frame.area2();
+    let whole_mask = F4::splat(if whole { 1.0 } else { 0.0 }).simd_eq(F4::splat(1.0));
+    let e = edge_sums::<K, TM>(&frame, live, whole_mask);
     // Whether the particle is inside the triangle, from the double-double cross products
     // (the winding number must agree with the chords' angles, which come from them): a
     // particle within `f64` rounding of an edge's line may fall on either side. Exactly on
     // a line, or a doubled area whose sign the rounding may have flipped: the general path.
-    let sides = [lane(&c.cr, 0), lane(&c.cr, 1), lane(&c.cr, 2)];
-    if sides.iter().any(|c| c.hi == 0.0) || area_dd.hi * area2 <= 0.0 {
+    let sides = [lane(&e.cr, 0), lane(&e.cr, 1), lane(&e.cr, 2)];
+    if sides.iter().any(|c| c.hi == 0.0) || area_dd.hi * area2 <= 0.0 || e.no_angle.any() {
         return none(Status::Fallback);
     }
     let cross_in = sides.iter().all(|c| c.hi * area2 > 0.0);
-    let [m0s, m1s, ws, fs] = chord_sums::<Whole<K, true>, TM>(live, c.d, c.a, c.b);
-    // The magnitudes of the terms (their hi parts; lane 3 is zero).
-    let mut sv = (m0s.0.abs() + m1s.0.abs()).reduce_add();
-    let sg = (ws.0.abs() * (F4::splat(1.0) + c.d.0.abs()) + fs.0.abs()).reduce_add();
-    // M0 by chord: −F(1) θ (and below, the winding number times the disc, `2π F(1) = 1`).
-    let m0l = if whole {
-        m0s
+    let at3 = |v: F4| {
+        let a = v.to_array();
+        sum3([a[0], a[1], a[2]])
+    };
+    let (mut sv, sg) = (at3(e.sv), at3(e.sg));
+    if !whole {
+        sv += at3(e.st) + 1.0;
+    }
+    let z = DD::ZERO;
+    let [a, b, c, d] = if terms.m1 || terms.g1 {
+        reduce4(e.q[0], e.q[1], e.q[2], e.q[3])
     } else {
-        let Some(theta) = angle_lanes(&c) else {
-            return none(Status::Fallback);
-        };
-        let t = mul2(theta, splat_pair((INV_TAU.hi, INV_TAU.lo)));
-        sv += t.0.abs().reduce_add() + 1.0;
-        sub2(m0s, t)
+        [reduce4(e.q[0], e.q[0], e.q[0], e.q[0])[0], z, z, z]
     };
-    let flip = |v: DD| if area2 < 0.0 { -v } else { v };
-    let z = (F4::splat(0.0), F4::splat(0.0));
-    let dw = if terms.g1 { mul2(c.d, ws) } else { z };
-    let [mut m0, m1y, m1x, pp] = if terms.m1 || terms.g1 {
-        reduce4(m0l, mul2(c.ey, m1s), mul2(c.ex, m1s), dw)
+    let [f, g, h, i] = if terms.g0 || terms.g1 {
+        reduce4(e.q[4], e.q[5], e.q[6], e.q[7])
     } else {
-        [hsum(m0l), DD::ZERO, DD::ZERO, DD::ZERO]
+        [z; 4]
     };
-    if !whole && cross_in {
-        m0 = m0 + DD::from_f64(area2.signum());
-    }
-    let mut p = Primitives {
-        m0: flip(m0),
-        ..Primitives::zero()
-    };
-    if terms.m1 {
-        p.m1 = [flip(m1y), flip(-m1x)];
-    }
-    if terms.g0 || terms.g1 {
-        // As `one_zone::assemble`: −Σ (d A ν⊗ν + ΔF e⊗ν) + M0 I by the double angle of ν.
-        let (q, r) = if terms.g1 {
-            let c2 = sub2(mul2(c.ex, c.ex), mul2(c.ey, c.ey));
-            let s2 = mul2(add2(c.ex, c.ex), c.ey);
-            (
-                sub2(mul2(fs, s2), mul2(dw, c2)),
-                add2(mul2(dw, s2), mul2(fs, c2)),
-            )
-        } else {
-            (z, z)
-        };
-        let [g0y, g0x, q, r] = reduce4(mul2(c.ey, ws), mul2(c.ex, ws), q, r);
-        if terms.g0 {
-            p.g0 = [flip(-g0y), flip(g0x)];
-        }
-        if terms.g1 {
-            let half = |v: DD| v.mul_f64(0.5);
-            let (pp, q, r) = (half(pp), half(q), half(r));
-            p.g1 = [flip(m0 - (pp + q)), flip(r), flip(m0 - (pp - q))];
-        }
-    }
     Checked {
         status: Status::Edges,
-        p,
+        p: finish::<TM>([a, b, c, d, f, g, h, i], whole, cross_in, area2),
         frame,
         scale: [sv, sg + sv],
     }
 }
 
+/// The four pairs' outcomes of [`checked4`] (lane `l` for pair `l`): the status ([`Status::
+/// Edges`] where the lanes settled the pair as [`checked`] would; [`Status::Zero`] for an
+/// empty one; [`Status::Fallback`] for every other: the per-pair entry point decides), the
+/// primitives, the magnitudes ([`Checked::scale`]), and the frames by edge for
+/// [`barycentric4`].
+pub(crate) struct Checked4 {
+    pub status: [Status; 4],
+    pub p: [Primitives<DD>; 4],
+    pub scale: [[Real; 2]; 4],
+    frames: [Frame; 3],
+    area2: [DD; 4],
+}
+
+/// [`checked`] for four pairs in lanes, one edge at a time ([`super::pairs`]' layout): the
+/// same checks ([`super::pairs::setup`], [`super::pairs::chord_checks`]: the per-pair path's
+/// own functions, on four lanes), the same double-double arithmetic lane by lane, and the
+/// same sums in the same order, so each pair's result is [`checked`]'s, bit for bit.
+#[inline(always)]
+pub(crate) fn checked4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Checked4 {
+    let mut out = Checked4 {
+        status: [Status::Fallback; 4],
+        p: [Primitives::zero(); 4],
+        scale: [[0.0; 2]; 4],
+        frames: [Frame::ZERO; 3],
+        area2: [DD::ZERO; 4],
+    };
+    let g = super::pairs::setup(pairs, 2.0);
+    let k = super::pairs::chord_checks(&g, 1.0);
+    let status: [Status; 4] = {
+        let on = |m: F4, l: usize| m.to_bitmask() >> l & 1 != 0;
+        std::array::from_fn(|l| {
+            Status::decide(
+                on(g.beyond, l),
+                on(g.ok, l),
+                on(k.live, l),
+                on(g.cross_in, l),
+                on(k.fall, l),
+            )
+        })
+    };
+    let edges = F4::from(status.map(|s| if s == Status::Edges { 1.0 } else { 0.0 }))
+        .simd_eq(F4::splat(1.0));
+    for (l, s) in status.iter().enumerate() {
+        if *s == Status::Zero {
+            out.status[l] = Status::Zero;
+        }
+    }
+    if !edges.any() {
+        return out;
+    }
+    let one = F4::splat(1.0);
+    let whole = k.ra2[0].simd_le(one) & k.ra2[1].simd_le(one) & k.ra2[2].simd_le(one);
+    let ih = {
+        let i: [DD; 4] = std::array::from_fn(|l| DD::ONE.div_f64(pairs[l].2));
+        lanes_of(i)
+    };
+    let coord = |c: fn(&Point) -> Real, k: usize| {
+        F4::from([
+            c(&pairs[0].0.vertices[k]),
+            c(&pairs[1].0.vertices[k]),
+            c(&pairs[2].0.vertices[k]),
+            c(&pairs[3].0.vertices[k]),
+        ])
+    };
+    let (vx, vy) = (
+        [coord(|p| p.x, 0), coord(|p| p.x, 1), coord(|p| p.x, 2)],
+        [coord(|p| p.y, 0), coord(|p| p.y, 1), coord(|p| p.y, 2)],
+    );
+    let ox = F4::from([pairs[0].1.x, pairs[1].1.x, pairs[2].1.x, pairs[3].1.x]);
+    let oy = F4::from([pairs[0].1.y, pairs[1].1.y, pairs[2].1.y, pairs[3].1.y]);
+    // (Written out: `array::from_fn`'s closures are left out of line.)
+    let frame = |i: usize, j: usize, n: usize| {
+        Frame::from_lanes([vx[i], vx[j], vx[n]], [vy[i], vy[j], vy[n]], ox, oy, ih)
+    };
+    let frames = [frame(0, 1, 2), frame(1, 2, 0), frame(2, 0, 1)];
+    let sums = [
+        edge_sums::<K, TM>(&frames[0], k.ch[0].3 & edges, whole),
+        edge_sums::<K, TM>(&frames[1], k.ch[1].3 & edges, whole),
+        edge_sums::<K, TM>(&frames[2], k.ch[2].3 & edges, whole),
+    ];
+    let add3 = |q: usize| {
+        let s = add2(add2(sums[0].q[q], sums[1].q[q]), sums[2].q[q]);
+        let (hi, lo) = two_sum(s.0, s.1);
+        (hi.to_array(), lo.to_array())
+    };
+    let terms = Terms::from_bits(TM);
+    let zero = ([0.0; 4], [0.0; 4]);
+    let need = [
+        true,
+        terms.m1,
+        terms.m1,
+        terms.g1,
+        terms.g0 || terms.g1,
+        terms.g0 || terms.g1,
+        terms.g1,
+        terms.g1,
+    ];
+    let q3 = |i: usize| if need[i] { add3(i) } else { zero };
+    let q = [q3(0), q3(1), q3(2), q3(3), q3(4), q3(5), q3(6), q3(7)];
+    let area = frames[2].area;
+    let area2 = g.area2.to_array();
+    let lanes3 = |f: fn(&EdgeSums) -> F4| {
+        let (a, b, c) = (f(&sums[0]), f(&sums[1]), f(&sums[2]));
+        let (a, b, c) = (a.to_array(), b.to_array(), c.to_array());
+        [0, 1, 2, 3].map(|l| sum3([a[l], b[l], c[l]]))
+    };
+    let (sv, st, sg) = (lanes3(|e| e.sv), lanes3(|e| e.st), lanes3(|e| e.sg));
+    let (wholes, no_angle) = (
+        whole.to_bitmask(),
+        (sums[0].no_angle | sums[1].no_angle | sums[2].no_angle).to_bitmask(),
+    );
+    for l in 0..4 {
+        if status[l] != Status::Edges {
+            continue;
+        }
+        let area_dd = lane(&area, l);
+        let sides = [
+            lane(&sums[0].cr, l),
+            lane(&sums[1].cr, l),
+            lane(&sums[2].cr, l),
+        ];
+        let whole = wholes >> l & 1 != 0;
+        if sides.iter().any(|c| c.hi == 0.0)
+            || area_dd.hi * area2[l] <= 0.0
+            || no_angle >> l & 1 != 0
+        {
+            continue;
+        }
+        let cross_in = sides.iter().all(|c| c.hi * area2[l] > 0.0);
+        let mut v = sv[l];
+        if !whole {
+            v += st[l] + 1.0;
+        }
+        let s = |i: usize| DD::new(q[i].0[l], q[i].1[l]);
+        let s = [s(0), s(1), s(2), s(3), s(4), s(5), s(6), s(7)];
+        out.status[l] = Status::Edges;
+        out.p[l] = finish::<TM>(s, whole, cross_in, area2[l]);
+        out.scale[l] = [v, sg[l] + v];
+        out.area2[l] = area_dd;
+    }
+    out.frames = frames;
+    out
+}
 /// The barycentric set of a [`Checked`] result ([`Status::Edges`] or [`Status::Disc`]),
-/// vertex `i` in lane `i`: `Vᵢ = αᵢ M0 + βᵢ·M1`, `h Gᵢ = αᵢ G0 + G1 βᵢ` with `αᵢ = (uⱼ ×
-/// wⱼ)/2A`, `βᵢ = (−wⱼ,y, wⱼ,x)/2A` (`j = i + 1`; `crate::edge::barycentric`'s), all in
-/// double-double and each component rounded once; and `maxᵢ (|αᵢ| + |βᵢ|₁)` (how far the
-/// weights amplify the primitives' errors).
+/// vertex `i` in lane `i` ([`weights`]), each component rounded once; and how far the
+/// weights amplify the primitives' errors (`maxᵢ (|αᵢ| + |βᵢ|₁)`).
 pub(crate) fn barycentric(c: &Checked, h: Real) -> (TriangleIntegrals, Real) {
     let (f, p) = (&c.frame, &c.p);
-    // (Lane i holds the edge opposite vertex i, j = i + 1.)
-    let (ux, uy, wx, wy) = (f.qx, f.qy, f.wnx, f.wny);
     let s = |v: DD| splat_pair((v.hi, v.lo));
-    let inv = s(DD::ONE / f.area2);
-    let alpha = mul2(sub2(mul2(ux, wy), mul2(uy, wx)), inv);
-    let (bx, by) = (mul2(neg2(wy), inv), mul2(wx, inv));
-    let (xx, xy, yy) = (s(p.g1[0]), s(p.g1[1]), s(p.g1[2]));
-    let v = add2(
-        mul2(alpha, s(p.m0)),
-        add2(mul2(bx, s(p.m1[0])), mul2(by, s(p.m1[1]))),
+    let inv = s(DD::ONE / c.frame.area2());
+    let (v, gx, gy, k) = weights(
+        [f.qx, f.qy, f.wnx, f.wny],
+        inv,
+        [
+            p.m0, p.m1[0], p.m1[1], p.g0[0], p.g0[1], p.g1[0], p.g1[1], p.g1[2],
+        ]
+        .map(s),
     );
-    let gx = add2(mul2(alpha, s(p.g0[0])), add2(mul2(xx, bx), mul2(xy, by)));
-    let gy = add2(mul2(alpha, s(p.g0[1])), add2(mul2(xy, bx), mul2(yy, by)));
-    let k = (alpha.0.abs() + bx.0.abs() + by.0.abs()).to_array();
+    let k = k.to_array();
     let round = |v: &Two| -> [Real; 4] { (v.0 + v.1).to_array() };
     let (v, gx, gy) = (round(&v), round(&gx), round(&gy));
     let r = TriangleIntegrals {
@@ -716,6 +917,74 @@ pub(crate) fn barycentric(c: &Checked, h: Real) -> (TriangleIntegrals, Real) {
         g0: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
     };
     (r, k[0].max(k[1]).max(k[2]))
+}
+
+/// [`barycentric`] for the pairs of [`checked4`] settled in lanes ([`Status::Edges`]; the
+/// other lanes' results are meaningless), one vertex at a time, bit for bit the same.
+pub(crate) fn barycentric4(c: &Checked4, h: [Real; 4]) -> ([TriangleIntegrals; 4], [Real; 4]) {
+    let p = &c.p;
+    let inv = |l: usize| {
+        if c.status[l] == Status::Edges {
+            DD::ONE / c.area2[l]
+        } else {
+            DD::ZERO
+        }
+    };
+    let inv = lanes_of([inv(0), inv(1), inv(2), inv(3)]);
+    // (Written out: `array::from_fn`'s closures are left out of line.)
+    let of = |f: fn(&Primitives<DD>) -> DD| lanes_of([f(&p[0]), f(&p[1]), f(&p[2]), f(&p[3])]);
+    let prim = [
+        of(|p| p.m0),
+        of(|p| p.m1[0]),
+        of(|p| p.m1[1]),
+        of(|p| p.g0[0]),
+        of(|p| p.g0[1]),
+        of(|p| p.g1[0]),
+        of(|p| p.g1[1]),
+        of(|p| p.g1[2]),
+    ];
+    let round = |v: &Two| -> [Real; 4] { (v.0 + v.1).to_array() };
+    let mut v = [[0.0; 4]; 3];
+    let mut gx = [[0.0; 4]; 3];
+    let mut gy = [[0.0; 4]; 3];
+    let mut k = [[0.0; 4]; 3];
+    for i in 0..3 {
+        // (Vertex i's weights come from the edge after it: frame i's `q` and `wn`.)
+        let f = &c.frames[i];
+        let (vi, gxi, gyi, ki) = weights([f.qx, f.qy, f.wnx, f.wny], inv, prim);
+        (v[i], gx[i], gy[i], k[i]) = (round(&vi), round(&gxi), round(&gyi), ki.to_array());
+    }
+    let r = |l: usize| {
+        let p = &p[l];
+        TriangleIntegrals {
+            v: [v[0][l], v[1][l], v[2][l]],
+            g: [
+                Vector::new(gx[0][l], gy[0][l]) / h[l],
+                Vector::new(gx[1][l], gy[1][l]) / h[l],
+                Vector::new(gx[2][l], gy[2][l]) / h[l],
+            ],
+            m0: p.m0.to_f64(),
+            g0: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h[l],
+        }
+    };
+    let km = |l: usize| k[0][l].max(k[1][l]).max(k[2][l]);
+    ([r(0), r(1), r(2), r(3)], [km(0), km(1), km(2), km(3)])
+}
+
+/// `Vᵢ = αᵢ M0 + βᵢ·M1`, `h Gᵢ = αᵢ G0 + G1 βᵢ` with `αᵢ = (uⱼ × wⱼ)/2A`,
+/// `βᵢ = (−wⱼ,y, wⱼ,x)/2A` (`j = i + 1`; `crate::edge::barycentric`'s), all in double-double,
+/// from `[uⱼ,x, uⱼ,y, wⱼ,x, wⱼ,y]`, `1/2A` and the primitives `[M0, M1 (2), G0 (2), G1 (xx,
+/// xy, yy)]`; and `|αᵢ| + |βᵢ|₁`.
+#[inline(always)]
+fn weights(uw: [Two; 4], inv: Two, p: [Two; 8]) -> (Two, Two, Two, F4) {
+    let [ux, uy, wx, wy] = uw;
+    let [m0, m1x, m1y, g0x, g0y, xx, xy, yy] = p;
+    let alpha = mul2(sub2(mul2(ux, wy), mul2(uy, wx)), inv);
+    let (bx, by) = (mul2(neg2(wy), inv), mul2(wx, inv));
+    let v = add2(mul2(alpha, m0), add2(mul2(bx, m1x), mul2(by, m1y)));
+    let gx = add2(mul2(alpha, g0x), add2(mul2(xx, bx), mul2(xy, by)));
+    let gy = add2(mul2(alpha, g0y), add2(mul2(xy, bx), mul2(yy, by)));
+    (v, gx, gy, alpha.0.abs() + bx.0.abs() + by.0.abs())
 }
 
 #[cfg(test)]

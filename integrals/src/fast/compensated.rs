@@ -134,10 +134,26 @@ fn rho(d: Two, s: Two) -> Two {
 /// hi parts by the exact remainder).
 #[inline(always)]
 pub(super) fn div2(x: Two, y: Two) -> Two {
-    let q = x.0 / y.0;
+    // (One division: the quotient need not be the rounded one, the exact remainder corrects
+    // it.)
+    let inv = F4::splat(1.0) / y.0;
+    let q = x.0 * inv;
     let (p, e) = two_prod(q, y.0);
     let r = ((x.0 - p) - e) + (x.1 - q * y.1);
-    (q, r / y.0)
+    (q, r * inv)
+}
+
+/// `1/√x` to about 106 bits for positive hi parts (one Newton correction
+/// `δ = r (1 − x r²)/2` of the `f64` `r`, the residual `1 − x r²` formed exactly to first
+/// order).
+#[inline(always)]
+pub(super) fn rsqrt2(x: Two) -> Two {
+    let r = F4::splat(1.0) / x.0.sqrt();
+    let (rr, er) = two_prod(r, r);
+    // 1 − x r² = 1 − x (rr + er): (x.0 rr) by two_prod, the rest to first order.
+    let (p, e) = two_prod(x.0, rr);
+    let res = ((F4::splat(1.0) - p) - e) - (x.0 * er + x.1 * rr);
+    (r, r * res * F4::splat(0.5))
 }
 
 /// `ln(1 + j/64)`, `j = −19 … 27`, in double-double (mpmath, 200 bits).

@@ -70,11 +70,11 @@ fn gather(p: &[PairRef; 4], f: impl Fn(&PairRef) -> Real) -> F4 {
 /// The four pairs in the particles' frames, with [`crate::reject::outside_support`]'s and
 /// [`super::fast_or_none`]'s checks and the edges at the support radius
 /// ([`super::one_zone`]'s `edge_lanes`), lane by lane (the same generic checks).
-struct Setup {
-    beyond: F4,
-    ok: F4,
-    cross_in: F4,
-    area2: F4,
+pub(super) struct Setup {
+    pub beyond: F4,
+    pub ok: F4,
+    pub cross_in: F4,
+    pub area2: F4,
     sigma: F4,
     ux: [F4; 3],
     uy: [F4; 3],
@@ -90,7 +90,7 @@ struct Setup {
 
 /// [`Setup`], the cross products exact where a coordinate exceeds `far` (that of `edge_lanes`).
 #[inline(always)]
-fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
+pub(super) fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
     let zero = F4::splat(0.0);
     let one = F4::splat(1.0);
     let vx = [
@@ -210,11 +210,21 @@ struct PartLanes {
     f1: Real,
 }
 
+/// The chords of the edges at radius `1/ib` and the checks on them, lane by lane: the
+/// part's doubled area, `|u|²` and `|u|` (at most 1) per vertex, the chords `(d, a, b,
+/// live)` per edge, the lanes with a chord, and those the general path takes (small
+/// elements, slivers, a particle on an edge's line).
+pub(super) struct ChordChecks {
+    pub area2: F4,
+    pub ra2: [F4; 3],
+    pub ra: [F4; 3],
+    pub ch: [(F4, F4, F4, F4); 3],
+    pub live: F4,
+    pub fall: F4,
+}
+
 #[inline(always)]
-fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
-    let terms = Terms::from_bits(TM);
-    let ib = 1.0 / b;
-    let zero = F4::splat(0.0);
+pub(super) fn chord_checks(g: &Setup, ib: Real) -> ChordChecks {
     let one = F4::splat(1.0);
     // (`part`'s `area2 * ib * ib`; exact at the support radius, `ib = 1`.)
     let area2 = g.area2 * ib * ib;
@@ -236,6 +246,23 @@ fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
     for (e, c) in g.e.iter().zip(&ch) {
         fall |= c.3 & on_edge_line(e.cr * ib, e.l2);
     }
+    ChordChecks {
+        area2,
+        ra2,
+        ra,
+        ch,
+        live,
+        fall,
+    }
+}
+
+#[inline(always)]
+fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
+    let terms = Terms::from_bits(TM);
+    let zero = F4::splat(0.0);
+    let one = F4::splat(1.0);
+    let k = chord_checks(g, 1.0 / b);
+    let (area2, ra2, ra, ch, live, fall) = (k.area2, k.ra2, k.ra, k.ch, k.live, k.fall);
     let mut out = PartLanes {
         p: Primitives::splat(zero),
         live,
