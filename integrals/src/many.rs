@@ -69,7 +69,7 @@ impl Pair {
 fn in_lanes<K: Kernel>(precision: Precision) -> bool {
     match precision {
         Precision::Fast => fast::in_lanes::<K>(),
-        Precision::Exact => fast::checked_applies::<K>(),
+        Precision::Exact => fast::checked_in_lanes::<K>(),
     }
 }
 

@@ -25,7 +25,7 @@
 use super::compensated::{
     add2, add2n, chord_sums, div2, mul2, mul2n, rsqrt2, splat_pair, sqrt2, two_prod, two_sum, Two,
 };
-use super::one_zone::{edge_lanes, meets, Meets, Whole};
+use super::one_zone::{edge_lanes, meets, Meets, PartDD, Piece, Whole};
 use super::pairs::PairRef;
 use super::{prepare, Status, F4};
 use crate::dd::DD;
@@ -44,9 +44,6 @@ pub(crate) struct Checked {
     pub frame: Frame,
     pub scale: [Real; 2],
 }
-
-/// `1/(2π)` in double-double.
-const INV_TAU: DD = DD::new(0.15915494309189535, -9.839338337591243e-18);
 
 /// `atan(k/256)`, `k = 0 … 256`, in double-double (computed with mpmath at 200 bits).
 #[allow(clippy::approx_constant)]
@@ -347,11 +344,11 @@ impl Frame {
         }
     };
 
-    /// One pair's frame, edge `i` in lane `i`.
+    /// One pair's frame, edge `i` in lane `i`, scaled by `ih` (`1/h`, or `1/(hb)` for a
+    /// part at radius `b`).
     #[inline(always)]
-    fn new(tri: &Triangle, x: Point, h: Real) -> Frame {
+    fn new(tri: &Triangle, x: Point, ih: DD) -> Frame {
         let v = &tri.vertices;
-        let ih = DD::ONE.div_f64(h);
         let lanes = |c: fn(&Point) -> Real, o: usize| {
             F4::from([
                 c(&v[o % 3]),
@@ -590,18 +587,18 @@ struct EdgeSums {
 /// One edge per lane: its chord ([`chord_lanes`]), sums ([`chord_sums`]) and, in the lanes
 /// not `whole` (a triangle inside the support needs no angles), its angle.
 #[inline(always)]
-fn edge_sums<K: Kernel, const TM: u8>(f: &Frame, live: F4, whole: F4) -> EdgeSums {
+fn edge_sums<P: Piece, const TM: u8>(f: &Frame, live: F4, whole: F4) -> EdgeSums {
     let terms = Terms::from_bits(TM);
     let zf = F4::splat(0.0);
     let z = (zf, zf);
     let c = chord_lanes(f, live);
-    let [m0s, m1s, ws, fs] = chord_sums::<Whole<K, true>, TM>(live, c.d, c.a, c.b);
+    let [m0s, m1s, ws, fs] = chord_sums::<P, TM>(live, c.d, c.a, c.b);
     let (m0l, st, no_angle) = if whole.all() {
         (m0s, zf, zf.simd_ne(zf))
     } else {
-        // −F(1) θ (the winding number times the disc, `2π F(1) = 1`, in `finish`).
+        // −F(1) θ (the winding number times the disc, `2π F(1)`, in `finish`).
         let den = c.x.0.abs().max(c.y.0.abs());
-        let t = mul2(atan2_lanes(c.y, c.x), splat_pair((INV_TAU.hi, INV_TAU.lo)));
+        let t = mul2(atan2_lanes(c.y, c.x), splat_pair((P::F1, P::F1_LO)));
         (
             sel2(whole, m0s, sub2(m0s, t)),
             whole.select(zf, t.0.abs()),
@@ -642,13 +639,20 @@ fn edge_sums<K: Kernel, const TM: u8>(f: &Frame, live: F4, whole: F4) -> EdgeSum
 
 /// The primitives of one pair from its eight sums over the edges ([`EdgeSums::q`], each
 /// normalised), whether no angles were needed (`whole`) and the particle is inside
-/// (`cross_in`), and the sign of the doubled area.
+/// (`cross_in`), the sign of the doubled area and the part's whole disc (`2π F(1)`: 1 for a
+/// kernel of one piece).
 #[inline(always)]
-fn finish<const TM: u8>(sums: [DD; 8], whole: bool, cross_in: bool, area2: Real) -> Primitives<DD> {
+fn finish<const TM: u8>(
+    sums: [DD; 8],
+    whole: bool,
+    cross_in: bool,
+    area2: Real,
+    disc: DD,
+) -> Primitives<DD> {
     let terms = Terms::from_bits(TM);
     let [mut m0, m1y, m1x, pp, g0y, g0x, q, r] = sums;
     if !whole && cross_in {
-        m0 = m0 + DD::from_f64(area2.signum());
+        m0 = m0 + disc.mul_f64(area2.signum());
     }
     let flip = |v: DD| if area2 < 0.0 { -v } else { v };
     let mut p = Primitives {
@@ -676,15 +680,127 @@ fn sum3(v: [Real; 3]) -> Real {
     (v[0] + v[1]) + v[2]
 }
 
-/// The default precision's path for a kernel of one piece, for the primitives `TM`
-/// (module docs).
+/// The default precision's path for the primitives `TM` (module docs): a kernel of one piece
+/// as one part, a piecewise one as a sum of parts ([`checked_in_parts`]).
 pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Checked {
-    let none = |status| Checked {
+    if <K as super::FastPlan>::ONE_ZONE {
+        checked_whole::<K, TM>(tri, x, h)
+    } else {
+        checked_in_parts::<K, TM>(tri, x, h)
+    }
+}
+
+/// A [`Checked`] with no primitives.
+fn none(status: Status) -> Checked {
+    Checked {
         status,
         p: Primitives::zero(),
         frame: Frame::ZERO,
         scale: [0.0; 2],
+    }
+}
+
+/// `2π` in double-double.
+const TAU: DD = DD::new(std::f64::consts::TAU, 2.4492935982947064e-16);
+
+/// A piecewise kernel continuous at its breakpoints (the B-splines) as the sum of its
+/// one-zone parts ([`super::one_zone`]'s "Piecewise kernels in parts", [`PartDD`]), each
+/// part's chords in double-double in its own coordinates `u/b` ([`part_dd`]), in the order
+/// and with the outcomes of the fast path's `fast_in_parts`.
+fn checked_in_parts<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Checked {
+    let (corners, area2) = match prepare(tri, x, h) {
+        Ok(c) => c,
+        Err(status) => return none(status),
     };
+    let Some(g) = edge_lanes(&corners, area2, 2.0 * K::BREAKPOINTS[0]) else {
+        return none(Status::Fallback);
+    };
+    let n = K::BREAKPOINTS.len();
+    let ih = DD::ONE.div_f64(h);
+    let mut acc = none(Status::Edges);
+    let (tx, a2) = ((tri, x, ih), area2);
+    // The outer part (b = 1) first: it decides the triangles beyond the support or holding
+    // all of it.
+    let outer = if n == 3 {
+        part_dd::<PartDD<K, 2>, TM>(&g, &corners, a2, 2, tx, &mut acc)
+    } else {
+        part_dd::<PartDD<K, 1>, TM>(&g, &corners, a2, 1, tx, &mut acc)
+    };
+    match outer {
+        Status::Edges => {}
+        Status::Disc => {
+            return Checked {
+                frame: Frame::new(tri, x, ih),
+                p: Primitives::full_support::<K>(),
+                ..none(Status::Disc)
+            }
+        }
+        s => return none(s),
+    }
+    if part_dd::<PartDD<K, 0>, TM>(&g, &corners, a2, 0, tx, &mut acc) == Status::Fallback
+        || (n == 3
+            && part_dd::<PartDD<K, 1>, TM>(&g, &corners, a2, 1, tx, &mut acc) == Status::Fallback)
+    {
+        return none(Status::Fallback);
+    }
+    acc.frame = Frame::new(tri, x, ih);
+    acc
+}
+
+/// Part `P` (part `j`, at radius `b = BREAKPOINTS[j]`, 1 for the outer one) of a piecewise
+/// kernel added to `acc`: its chords as [`checked_whole`]'s in the coordinates `u/b`
+/// (primitives scaled back: `M1` by `b`, `G0` by `1/b`), or its whole disc (`M0 = 2π F_Q(1)`,
+/// `G1 = M0 I`) where the particle is inside and no chord reaches into it; the status says
+/// which (or that the general path decides).
+#[inline(always)]
+fn part_dd<P: Piece, const TM: u8>(
+    g: &super::one_zone::EdgeLanes,
+    corners: &super::Corners,
+    area2: Real,
+    j: usize,
+    (tri, x, ih): (&Triangle, Point, DD),
+    acc: &mut Checked,
+) -> Status {
+    let breaks = <P::K as Kernel>::BREAKPOINTS;
+    let outer = j + 1 == breaks.len();
+    let b = if outer {
+        DD::ONE
+    } else {
+        DD::new(breaks[j], <P::K as Kernel>::BREAKPOINTS_LO[j])
+    };
+    let ib = 1.0 / b.hi;
+    let disc = TAU * DD::new(P::F1, P::F1_LO);
+    let a = &mut acc.p;
+    let (live, whole) = match meets::<P, TM>(g, corners, area2 * ib * ib, ib) {
+        Meets::Settled(f) => {
+            if f.status == Status::Disc {
+                a.m0 = a.m0 + disc;
+                a.g1[0] = a.g1[0] + disc;
+                a.g1[2] = a.g1[2] + disc;
+            }
+            return f.status;
+        }
+        Meets::Chords { live, whole, .. } => (live, whole && g.inside(ib)),
+    };
+    let frame = Frame::new(tri, x, if outer { ih } else { ih / b });
+    let Some((p, [sv, sg])) = one_pair::<P, TM>(&frame, live, whole, area2, disc) else {
+        return Status::Fallback;
+    };
+    a.m0 = a.m0 + p.m0;
+    for c in 0..2 {
+        a.m1[c] = a.m1[c] + p.m1[c] * b;
+        a.g0[c] = a.g0[c] + p.g0[c] / b;
+    }
+    for c in 0..3 {
+        a.g1[c] = a.g1[c] + p.g1[c];
+    }
+    acc.scale[0] += sv;
+    acc.scale[1] += sg * ib + sv;
+    Status::Edges
+}
+
+/// A kernel of one piece (module docs).
+fn checked_whole<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Checked {
     let (corners, area2) = match prepare(tri, x, h) {
         Ok(c) => c,
         Err(status) => return none(status),
@@ -696,26 +812,49 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
         Meets::Settled(f) if f.status == Status::Disc => {
             // (The frame for the barycentric weights of the whole disc.)
             return Checked {
-                frame: Frame::new(tri, x, h),
+                frame: Frame::new(tri, x, DD::ONE.div_f64(h)),
                 p: Primitives::full_support::<K>(),
                 ..none(Status::Disc)
             };
         }
         Meets::Settled(f) => return none(f.status),
-        Meets::Chords { live, whole, .. } => (live, whole),
+        Meets::Chords { live, whole, .. } => (live, whole && g.inside(1.0)),
     };
+    let frame = Frame::new(tri, x, DD::ONE.div_f64(h));
+    match one_pair::<Whole<K, true>, TM>(&frame, live, whole, area2, DD::ONE) {
+        Some((p, [sv, sg])) => Checked {
+            status: Status::Edges,
+            p,
+            frame,
+            scale: [sv, sg + sv],
+        },
+        None => none(Status::Fallback),
+    }
+}
+
+/// One pair's chords of part `P` in the frame `frame` (its `f64` checks: the `live` chords,
+/// all vertices inside, the doubled area `area2`; `disc`, the part's whole disc): the
+/// primitives (orientation applied) and the magnitudes of the terms of the values and of
+/// the gradients; `None` where the general path decides.
+#[inline(always)]
+fn one_pair<P: Piece, const TM: u8>(
+    frame: &Frame,
+    live: F4,
+    whole: bool,
+    area2: Real,
+    disc: DD,
+) -> Option<(Primitives<DD>, [Real; 2])> {
     let terms = Terms::from_bits(TM);
-    let frame = Frame::new(tri, x, h);
     let area_dd = frame.area2();
     let whole_mask = F4::splat(if whole { 1.0 } else { 0.0 }).simd_eq(F4::splat(1.0));
-    let e = edge_sums::<K, TM>(&frame, live, whole_mask);
+    let e = edge_sums::<P, TM>(frame, live, whole_mask);
     // Whether the particle is inside the triangle, from the double-double cross products
     // (the winding number must agree with the chords' angles, which come from them): a
     // particle within `f64` rounding of an edge's line may fall on either side. Exactly on
     // a line, or a doubled area whose sign the rounding may have flipped: the general path.
     let sides = [lane(&e.cr, 0), lane(&e.cr, 1), lane(&e.cr, 2)];
     if sides.iter().any(|c| c.hi == 0.0) || area_dd.hi * area2 <= 0.0 || e.no_angle.any() {
-        return none(Status::Fallback);
+        return None;
     }
     let cross_in = sides.iter().all(|c| c.hi * area2 > 0.0);
     let at3 = |v: F4| {
@@ -724,7 +863,7 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
     };
     let (mut sv, sg) = (at3(e.sv), at3(e.sg));
     if !whole {
-        sv += at3(e.st) + 1.0;
+        sv += at3(e.st) + disc.hi;
     }
     let z = DD::ZERO;
     let [a, b, c, d] = if terms.m1 || terms.g1 {
@@ -737,12 +876,8 @@ pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real
     } else {
         [z; 4]
     };
-    Checked {
-        status: Status::Edges,
-        p: finish::<TM>([a, b, c, d, f, g, h, i], whole, cross_in, area2),
-        frame,
-        scale: [sv, sg + sv],
-    }
+    let p = finish::<TM>([a, b, c, d, f, g, h, i], whole, cross_in, area2, disc);
+    Some((p, [sv, sg]))
 }
 
 /// The four pairs' outcomes of [`checked4`] (lane `l` for pair `l`): the status ([`Status::
@@ -795,8 +930,9 @@ pub(crate) fn checked4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Checked
     if !edges.any() {
         return out;
     }
-    let one = F4::splat(1.0);
-    let whole = k.ra2[0].simd_le(one) & k.ra2[1].simd_le(one) & k.ra2[2].simd_le(one);
+    // (`EdgeLanes::inside`.)
+    let inside = F4::splat(super::one_zone::INSIDE);
+    let whole = k.ra2[0].simd_le(inside) & k.ra2[1].simd_le(inside) & k.ra2[2].simd_le(inside);
     let ih = {
         let i: [DD; 4] = std::array::from_fn(|l| DD::ONE.div_f64(pairs[l].2));
         lanes_of(i)
@@ -821,9 +957,9 @@ pub(crate) fn checked4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Checked
     };
     let frames = [frame(0, 1, 2), frame(1, 2, 0), frame(2, 0, 1)];
     let sums = [
-        edge_sums::<K, TM>(&frames[0], k.ch[0].3 & edges, whole),
-        edge_sums::<K, TM>(&frames[1], k.ch[1].3 & edges, whole),
-        edge_sums::<K, TM>(&frames[2], k.ch[2].3 & edges, whole),
+        edge_sums::<Whole<K, true>, TM>(&frames[0], k.ch[0].3 & edges, whole),
+        edge_sums::<Whole<K, true>, TM>(&frames[1], k.ch[1].3 & edges, whole),
+        edge_sums::<Whole<K, true>, TM>(&frames[2], k.ch[2].3 & edges, whole),
     ];
     let add3 = |q: usize| {
         let s = add2(add2(sums[0].q[q], sums[1].q[q]), sums[2].q[q]);
@@ -881,7 +1017,7 @@ pub(crate) fn checked4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Checked
         let s = |i: usize| DD::new(q[i].0[l], q[i].1[l]);
         let s = [s(0), s(1), s(2), s(3), s(4), s(5), s(6), s(7)];
         out.status[l] = Status::Edges;
-        out.p[l] = finish::<TM>(s, whole, cross_in, area2[l]);
+        out.p[l] = finish::<TM>(s, whole, cross_in, area2[l], DD::ONE);
         out.scale[l] = [v, sg[l] + v];
         out.area2[l] = area_dd;
     }

@@ -241,8 +241,13 @@ pub(crate) fn frame<L: Lane>(v: [V2<L>; 3], x: V2<L>, h: L) -> Frame<L> {
 }
 
 /// Whether [`checked::checked`] (the default precision's path) serves `K`: the kernels of
-/// one piece in the fast path's range.
+/// one piece and those summed in one-zone parts (the B-splines), in the fast path's range.
 pub(crate) const fn checked_applies<K: Kernel>() -> bool {
+    <K as FastPlan>::SUPPORTED && (<K as FastPlan>::ONE_ZONE || <K as FastPlan>::IN_PARTS)
+}
+
+/// Whether [`checked::checked4`] (four pairs in lanes) serves `K`: the kernels of one piece.
+pub(crate) const fn checked_in_lanes<K: Kernel>() -> bool {
     <K as FastPlan>::SUPPORTED && <K as FastPlan>::ONE_ZONE
 }
 

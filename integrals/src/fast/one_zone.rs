@@ -156,6 +156,110 @@ impl<K: Kernel, const J: usize> Piece for Part<K, J> {
     const WHOLE: bool = false;
 }
 
+/// Part `J` of a piecewise kernel as [`Part`], its coefficients and `F_Q(1)` formed in
+/// double-double from the engine's `Φ_M0` rows ([`Kernel::PHI_POLY_LO`]) and breakpoints
+/// ([`Kernel::BREAKPOINTS_LO`]), for the default precision's double-double chord sums.
+pub(super) struct PartDD<K, const J: usize>(std::marker::PhantomData<K>);
+
+impl<K: Kernel, const J: usize> PartDD<K, J> {
+    const DD: [(Real, Real); WIDTH + 2] = part_coefficients_dd::<K>(J);
+    const F1_DD: (Real, Real) = {
+        let mut f = (0.0, 0.0);
+        let mut k = 0;
+        while k < WIDTH + 2 {
+            f = dd_add_c(f, Self::DD[k]);
+            k += 1;
+        }
+        f
+    };
+}
+
+impl<K: Kernel, const J: usize> Piece for PartDD<K, J> {
+    type K = K;
+    const C: [Real; WIDTH + 2] = parts_of(&Self::DD, false);
+    const F1: Real = Self::F1_DD.0;
+    const WHOLE: bool = false;
+    const COMP: bool = true;
+    const C_LO: [Real; WIDTH + 2] = parts_of(&Self::DD, true);
+    const F1_LO: Real = Self::F1_DD.1;
+}
+
+/// The hi (or `lo`) parts of double-double coefficients.
+const fn parts_of(c: &[(Real, Real); WIDTH + 2], lo: bool) -> [Real; WIDTH + 2] {
+    let mut out = [0.0; WIDTH + 2];
+    let mut k = 0;
+    while k < WIDTH + 2 {
+        out[k] = if lo { c[k].1 } else { c[k].0 };
+        k += 1;
+    }
+    out
+}
+
+/// `a + b` exactly, as `(s, e)` (Knuth), at compile time.
+const fn two_sum_c(a: Real, b: Real) -> (Real, Real) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// `a·b` exactly (Dekker's split; moderate magnitudes), at compile time.
+const fn two_prod_c(a: Real, b: Real) -> (Real, Real) {
+    const fn split(a: Real) -> (Real, Real) {
+        let t = 134_217_729.0 * a;
+        let hi = t - (t - a);
+        (hi, a - hi)
+    }
+    let p = a * b;
+    let ((ah, al), (bh, bl)) = (split(a), split(b));
+    (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
+}
+
+/// Double-double `a + b`, at compile time.
+const fn dd_add_c(a: (Real, Real), b: (Real, Real)) -> (Real, Real) {
+    let (s, e) = two_sum_c(a.0, b.0);
+    let (t, f) = two_sum_c(a.1, b.1);
+    let (s, e) = two_sum_c(s, e + t);
+    two_sum_c(s, e + f)
+}
+
+/// Double-double `a·b`, at compile time.
+const fn dd_mul_c(a: (Real, Real), b: (Real, Real)) -> (Real, Real) {
+    let (p, e) = two_prod_c(a.0, b.0);
+    two_sum_c(p, e + (a.0 * b.1 + a.1 * b.0))
+}
+
+/// [`part_coefficients`] in double-double: `(x − y) bᵏ` with `x`, `y` zone `j`'s and zone
+/// `j + 1`'s `Φ_M0` coefficients and `b` the breakpoint, each `hi + lo`.
+const fn part_coefficients_dd<K: Kernel>(j: usize) -> [(Real, Real); WIDTH + 2] {
+    let mut c = [(0.0, 0.0); WIDTH + 2];
+    let (poly, lo, breaks) = (K::PHI_POLY, K::PHI_POLY_LO, K::BREAKPOINTS);
+    if j >= breaks.len() || j >= poly.len() || j >= lo.len() {
+        return c;
+    }
+    let b = (breaks[j], K::BREAKPOINTS_LO[j]);
+    let outer = j + 1 < breaks.len() && j + 1 < lo.len();
+    let mut bk = b;
+    let mut k = 1;
+    const fn at(h: &[Real], l: &[Real], k: usize) -> (Real, Real) {
+        (
+            if k < h.len() { h[k] } else { 0.0 },
+            if k < l.len() { l[k] } else { 0.0 },
+        )
+    }
+    while k < WIDTH + 2 {
+        let x = at(poly[j][0], lo[j], k);
+        let y = if outer {
+            at(poly[j + 1][0], lo[j + 1], k)
+        } else {
+            (0.0, 0.0)
+        };
+        c[k] = dd_mul_c(dd_add_c(x, (-y.0, -y.1)), bk);
+        bk = dd_mul_c(bk, b);
+        k += 1;
+    }
+    c
+}
+
 /// `F_q(bρ)` of part `j` as coefficients in `ρ`: those of `Φ_M0` in zone `j` less zone
 /// `j + 1`'s (inside the support), times `bᵏ`, without the constant. Zero for `j` beyond the
 /// zones.
@@ -509,6 +613,24 @@ pub(super) enum Meets {
         rb: F4,
         whole: bool,
     },
+}
+
+/// `|u|²` (in the coordinates `u·ib`) below which a vertex is inside the disc in
+/// double-double too, whatever the rounding of the `f64` frame: the default precision's
+/// double-double chords skip the angles only where every vertex is ([`EdgeLanes::inside`]),
+/// so that no chord the `f64` checks saw whole is clipped in double-double.
+pub(super) const INSIDE: Real = 1.0 - 1e-12;
+
+impl EdgeLanes {
+    /// Whether every vertex is within [`INSIDE`] of the disc of radius `1/ib`.
+    #[inline(always)]
+    pub(super) fn inside(&self, ib: Real) -> bool {
+        (self.ra2 * (ib * ib))
+            .simd_le(F4::splat(INSIDE))
+            .to_bitmask()
+            & 7
+            == 7
+    }
 }
 
 /// The checks of [`chords`] at radius `1/ib` ([`Meets`]).
