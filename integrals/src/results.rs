@@ -87,10 +87,12 @@ pub struct ValueGradient {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Precision {
     /// Double-double throughout, rounded once at the end: right to the last digit on the
-    /// ordinary cases (see `docs/accuracy.md`). The default. For the kernels of one piece
-    /// (the Wendland functions, `poly6`) the fast path's chords with every quantity in
-    /// double-double (about 14× cheaper), with the general path for what they leave (small
-    /// elements, slivers, a particle on an edge's line, results below ~1e-16).
+    /// ordinary cases (see `docs/accuracy.md`). The default. For every built-in the fast
+    /// path's chords with every quantity in double-double (the kernels of one piece, and the
+    /// B-splines as one-zone parts: 18× to 34× cheaper than the general path; four pairs in
+    /// lanes in the batch entry points for the kernels of one piece), with the general path
+    /// for what they leave (small elements, slivers, a particle on an edge's line, results
+    /// below ~1e-16).
     #[default]
     Exact,
     /// Plain `f64` (`crate::fast`: one recurrence per edge piece on the monomial

@@ -1,6 +1,10 @@
-//! The default precision's path for kernels of one piece (the Wendland functions, `poly6`):
+//! The default precision's path for kernels of one piece (the Wendland functions, `poly6`)
+//! and for the B-splines as sums of one-zone parts ([`checked_in_parts`]):
 //! [`super::one_zone`]'s chords with every quantity in double-double, so that the result is
-//! right to the last digit at a fraction of the general path's cost.
+//! right to the last digit at a fraction of the general path's cost. One pair has its three
+//! edges in lanes ([`checked`]); the batch entry points put four pairs in the lanes, one edge
+//! at a time ([`checked4`], [`barycentric4`]: the same operations lane by lane, so the same
+//! bits).
 //!
 //! The checks are the fast path's own ([`super::prepare`], [`super::one_zone::meets`]: the
 //! same outcomes for triangles beyond the support, containing it, small elements, slivers
@@ -12,9 +16,8 @@
 //! - each chord's line distance `d`, its ends `a`, `b` (clipped at `±√(1 − d²)`), its
 //!   direction and its angle's `(y, x)`;
 //! - the chord sums, by [`super::compensated::chord_sums`];
-//! - the assembly of [`super::one_zone::assemble`], the angle sum by the complex product of
-//!   the chords' `(x + iy)` and one double-double `atan2` ([`atan2_dd`]), and the barycentric
-//!   weights ([`barycentric`]).
+//! - the assembly of [`super::one_zone::assemble`], each chord's angle by a double-double
+//!   `atan2` in lanes ([`atan2_lanes`]), and the barycentric weights ([`barycentric`]).
 //!
 //! What is left at `f64` precision is below `1e-20` absolute (the tail of the `atan` series
 //! beyond `r⁵`). The result also carries the magnitudes of the terms it was summed from

@@ -937,4 +937,34 @@ mod tests {
         assert!(super::applies_in_parts::<Quintic>());
         assert!(!super::applies_in_parts::<Wendland4>());
     }
+
+    /// The double-double parts ([`super::PartDD`]) against two identities of the exact
+    /// kernel: the parts' discs sum to the whole kernel's mass, `Σⱼ 2π F_{Qⱼ}(1) = 1`, and
+    /// each part vanishes at its own radius, `Qⱼ(1) = Σ k cₖ = 0` (continuity), both to
+    /// double-double rounding, 1e-28 (the `f64` parts, [`super::Part`], are off by 2e-16 and
+    /// 3e-15).
+    #[test]
+    fn double_double_parts_keep_the_kernels_identities() {
+        use super::{PartDD, Piece};
+        use crate::dd::DD;
+        fn part<P: Piece>() -> (DD, DD) {
+            let c = |k: usize| DD::new(P::C[k], P::C_LO[k]);
+            let w1 = (0..P::C.len()).fold(DD::ZERO, |a, k| a + c(k).mul_f64(k as f64));
+            (DD::new(P::F1, P::F1_LO), w1)
+        }
+        let tau = DD::new(std::f64::consts::TAU, 2.4492935982947064e-16);
+        let cubic = [part::<PartDD<Cubic, 0>>(), part::<PartDD<Cubic, 1>>()];
+        let quintic = [
+            part::<PartDD<Quintic, 0>>(),
+            part::<PartDD<Quintic, 1>>(),
+            part::<PartDD<Quintic, 2>>(),
+        ];
+        for parts in [&cubic[..], &quintic[..]] {
+            let mass = parts.iter().fold(DD::ZERO, |a, p| a + tau * p.0);
+            assert!((mass - DD::ONE).abs().hi < 1e-28, "{mass:?}");
+            for p in parts {
+                assert!(p.1.abs().hi < 1e-28, "Q(1) = {:?}", p.1);
+            }
+        }
+    }
 }
