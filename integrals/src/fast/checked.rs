@@ -595,18 +595,21 @@ fn edge_sums<P: Piece, const TM: u8>(f: &Frame, live: F4, whole: F4) -> EdgeSums
     let zf = F4::splat(0.0);
     let z = (zf, zf);
     let c = chord_lanes(f, live);
-    let [m0s, m1s, ws, fs] = chord_sums::<P, TM>(live, c.d, c.a, c.b);
-    let (m0l, st, no_angle) = if whole.all() {
-        (m0s, zf, zf.simd_ne(zf))
-    } else {
+    // (The angles first: their chain of divisions overlaps the recurrence's.)
+    let angles = (!whole.all()).then(|| {
         // −F(1) θ (the winding number times the disc, `2π F(1)`, in `finish`).
         let den = c.x.0.abs().max(c.y.0.abs());
         let t = mul2(atan2_lanes(c.y, c.x), splat_pair((P::F1, P::F1_LO)));
-        (
+        (t, den.simd_le(zf) & !whole)
+    });
+    let [m0s, m1s, ws, fs] = chord_sums::<P, TM>(live, c.d, c.a, c.b);
+    let (m0l, st, no_angle) = match angles {
+        None => (m0s, zf, zf.simd_ne(zf)),
+        Some((t, no_angle)) => (
             sel2(whole, m0s, sub2(m0s, t)),
             whole.select(zf, t.0.abs()),
-            den.simd_le(zf) & !whole,
-        )
+            no_angle,
+        ),
     };
     let dw = if terms.g1 { mul2(c.d, ws) } else { z };
     let (m1y, m1x) = if terms.m1 {
