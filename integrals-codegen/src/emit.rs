@@ -444,3 +444,28 @@ pub fn render(plan: &KernelPlan, opts: &EmitOptions) -> TokenStream {
         }
     }
 }
+
+/// The Laplacian twin's type and `impl Laplacian for` the kernel (`TWIN_SCALE = C/C_ψ`, rounded
+/// once).
+pub fn render_laplacian(
+    base: &KernelPlan,
+    twin: &crate::laplacian::LaplacianTwin,
+    opts: &EmitOptions,
+) -> TokenStream {
+    let krate = &opts.crate_path;
+    let real = quote!(#krate::__private::Real);
+    let ident = Ident::new(&base.type_name, Span::call_site());
+    let twin_ident = Ident::new(&twin.plan.type_name, Span::call_site());
+    let scale = lit(coeff(&twin.scale, false));
+    let scale_text = display(&twin.scale);
+    let ty = render(&twin.plan, opts);
+    quote! {
+        #ty
+
+        impl #krate::__private::Laplacian for #ident {
+            type Twin = #twin_ident;
+            const TWIN_SCALE: #real = #scale;
+            const TWIN_SCALE_TEXT: &'static str = #scale_text;
+        }
+    }
+}

@@ -25,6 +25,7 @@ pub mod derive;
 pub mod edge_fan;
 pub mod emit;
 pub mod error;
+pub mod laplacian;
 pub mod moments;
 pub mod parse;
 pub mod poly;
@@ -34,6 +35,7 @@ pub mod spec;
 pub use derive::{derive, KernelPlan, Primitive};
 pub use emit::{render, EmitOptions};
 pub use error::{CodegenError, Loc, PiecePart};
+pub use laplacian::{laplacian_twin, LaplacianTwin};
 pub use spec::{KernelSpec, PieceSpec};
 
 /// `derive` then `render`: what one macro expansion does.
@@ -42,4 +44,18 @@ pub fn expand(
     opts: &EmitOptions,
 ) -> Result<proc_macro2::TokenStream, Vec<CodegenError>> {
     Ok(render(&derive(spec)?, opts))
+}
+
+/// [`expand`] and the kernel's Laplacian twin named `twin` ([`laplacian_twin`]), with the
+/// `Laplacian` implementation that links them.
+pub fn expand_with_laplacian(
+    spec: &KernelSpec,
+    twin: &str,
+    opts: &EmitOptions,
+) -> Result<proc_macro2::TokenStream, Vec<CodegenError>> {
+    let plan = derive(spec)?;
+    let lap = laplacian_twin(&plan, twin)?;
+    let mut out = render(&plan, opts);
+    out.extend(emit::render_laplacian(&plan, &lap, opts));
+    Ok(out)
 }

@@ -3,6 +3,7 @@
 //! ```text
 //! kernel! {
 //!     #[kernel(crate = path, name = "…")]      // optional
+//!     #[kernel(laplacian = NameLaplacian)]     // optional: also its Laplacian twin −k'(q)/q
 //!     /// docs…
 //!     pub Name = "polynomial in q";            // one piece on [0, 1]
 //!     pub Name = {                             // or pieces with rational breakpoints
@@ -29,6 +30,7 @@ struct Decl {
     docs: Vec<Attribute>,
     crate_path: Option<syn::Path>,
     name_override: Option<LitStr>,
+    laplacian: Option<Ident>,
     vis: Visibility,
     ident: Ident,
     pieces: Vec<PieceTokens>,
@@ -88,6 +90,7 @@ impl Parse for Decl {
         let mut docs = Vec::new();
         let mut crate_path = None;
         let mut name_override = None;
+        let mut laplacian = None;
         for attr in attrs {
             if attr.path().is_ident("doc") {
                 docs.push(attr);
@@ -99,8 +102,13 @@ impl Parse for Decl {
                     } else if meta.path.is_ident("name") {
                         name_override = Some(meta.value()?.parse()?);
                         Ok(())
+                    } else if meta.path.is_ident("laplacian") {
+                        laplacian = Some(meta.value()?.parse()?);
+                        Ok(())
                     } else {
-                        Err(meta.error("expected `crate = path` or `name = \"…\"`"))
+                        Err(meta.error(
+                            "expected `crate = path`, `name = \"…\"` or `laplacian = TypeName`",
+                        ))
                     }
                 })?;
             } else {
@@ -144,6 +152,7 @@ impl Parse for Decl {
             docs,
             crate_path,
             name_override,
+            laplacian,
             vis,
             ident,
             pieces,
@@ -235,7 +244,11 @@ fn expand_one(decl: &Decl) -> syn::Result<TokenStream> {
             .map_or_else(|| quote!(::integrals), ToTokens::to_token_stream),
         vis: decl.vis.to_token_stream(),
     };
-    let tokens = codegen_expand(&spec, &opts).map_err(|errors| {
+    let expanded = match &decl.laplacian {
+        None => codegen_expand(&spec, &opts),
+        Some(twin) => integrals_codegen::expand_with_laplacian(&spec, &twin.to_string(), &opts),
+    };
+    let tokens = expanded.map_err(|errors| {
         let mut iter = errors.iter().map(|e| to_syn_error(decl, e));
         let mut first = iter
             .next()

@@ -123,3 +123,37 @@ pub trait Kernel: Sealed + Copy + Default + core::fmt::Debug + Send + Sync + 'st
     /// Transcendental coefficients of `G1`, components `(νν, νe, ee)`.
     fn g1_trans<T: Scalar>(zone: usize, d: T) -> [[T; 2]; 3];
 }
+
+/// A kernel whose viscous weight `−k'(q)/q` is itself a polynomial kernel, its *Laplacian
+/// twin* [`Laplacian::Twin`], derived by the engine (`#[kernel(laplacian = Name)]` on the
+/// declaration; the Wendland functions and `poly6` among the built-ins; the B-splines have
+/// none: `k'(q)/q` is not a polynomial on their outer pieces).
+///
+/// The SPH Laplacian `∇²f(x) ≈ 2 ∫ (f(x') − f(x)) F(|x − x'|) dx'` (Brookshaw) has the weight
+/// `F(r) = −(x − x')·∇ₓW / r² = −w'(q)/(q h⁴)` (`q = r/h`), and
+/// `−w'(q)/q = TWIN_SCALE · w_ψ(q)`: the weight is `TWIN_SCALE / h²` times the twin's
+/// `W(r, h)`, so the wall integrals `∫_T F` and `∫_T λᵢ F` are the twin's `M0` and `Vᵢ` times
+/// `TWIN_SCALE / h²`, exact in closed form like any integral of a kernel
+/// (`integrals-codegen/src/laplacian.rs`).
+///
+/// # Example
+/// ```
+/// use integrals::{kernels::Wendland2, Kernel, Laplacian};
+/// type Psi = <Wendland2 as Laplacian>::Twin;
+/// // Wendland2: k = (1 − q)⁴(1 + 4q), −k'/q = 20(1 − q)³, C = 7/π, C_ψ = 1/(2π).
+/// assert_eq!(Wendland2::TWIN_SCALE_TEXT, "14");
+/// // (Both sides in monomial form: agreement to rounding of the largest term, 1e-13 of F(0).)
+/// let f0 = Wendland2::TWIN_SCALE * Psi::w(0.0);
+/// for q in [0.1, 0.5, 0.9] {
+///     let want = -Wendland2::dw(q) / q;
+///     assert!((Wendland2::TWIN_SCALE * Psi::w(q) - want).abs() <= 1e-13 * f0);
+/// }
+/// ```
+pub trait Laplacian: Kernel {
+    /// The twin `ψ = −k'/q`, normalised like any kernel.
+    type Twin: Kernel;
+    /// `C/C_ψ` (a rational, rounded once): `−w'(q)/q = TWIN_SCALE · Twin::w(q)`.
+    const TWIN_SCALE: Real;
+    /// `C/C_ψ`, exact.
+    const TWIN_SCALE_TEXT: &'static str;
+}

@@ -50,7 +50,7 @@ pub use geometry::Triangle;
 pub use integrate::{
     integrate, integrate_with, value, value_and_gradient, value_and_gradient_with, value_with,
 };
-pub use kernel::{Kernel, KernelInfo, PieceInfo};
+pub use kernel::{Kernel, KernelInfo, Laplacian, PieceInfo};
 pub use many::{integrate_many, value_and_gradient_many, value_many, Pair};
 pub use results::{Precision, TriangleIntegrals, ValueGradient};
 
@@ -62,7 +62,7 @@ pub use integrals_macros::kernel;
 #[doc(hidden)]
 pub mod __private {
     pub use crate::dd::DD;
-    pub use crate::kernel::{Kernel, KernelInfo, PieceInfo, Sealed};
+    pub use crate::kernel::{Kernel, KernelInfo, Laplacian, PieceInfo, Sealed};
     pub use crate::math::Real;
     pub use crate::scalar::Scalar;
     /// Special functions, for their tests (`owens_t`).

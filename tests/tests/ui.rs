@@ -14,6 +14,7 @@ fn ui() {
         "syntax",
         "not_normalisable",
         "crate_path",
+        "laplacian",
     ] {
         t.compile_fail(format!("ui/{category}/*.rs"));
     }

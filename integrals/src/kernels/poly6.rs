@@ -10,5 +10,6 @@ crate::kernel! {
     /// use integrals::{Kernel, kernels::Poly6};
     /// assert_eq!(Poly6::INFO.normalization, "4/π");
     /// ```
+    #[kernel(laplacian = Poly6Laplacian)]
     pub Poly6 = "(1 - q^2)^3";
 }

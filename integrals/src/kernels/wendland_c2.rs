@@ -10,5 +10,6 @@ crate::kernel! {
     /// use integrals::{Kernel, kernels::Wendland2};
     /// assert_eq!(Wendland2::INFO.normalization, "7/π");
     /// ```
+    #[kernel(laplacian = Wendland2Laplacian)]
     pub Wendland2 = "(1 - q)^4 (1 + 4q)";
 }

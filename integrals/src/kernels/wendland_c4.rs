@@ -11,5 +11,6 @@ crate::kernel! {
     /// use integrals::{Kernel, kernels::Wendland4};
     /// assert_eq!(Wendland4::INFO.normalization, "9/π");
     /// ```
+    #[kernel(laplacian = Wendland4Laplacian)]
     pub Wendland4 = "(1 - q)^6 (1 + 6q + 35/3 q^2)";
 }

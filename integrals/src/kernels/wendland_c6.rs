@@ -9,5 +9,6 @@ crate::kernel! {
     /// use integrals::{Kernel, kernels::Wendland6};
     /// assert_eq!(Wendland6::INFO.normalization, "78/(7π)");
     /// ```
+    #[kernel(laplacian = Wendland6Laplacian)]
     pub Wendland6 = "(1 - q)^8 (1 + 8q + 25q^2 + 32q^3)";
 }

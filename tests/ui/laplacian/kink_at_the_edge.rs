@@ -1,0 +1,6 @@
+integrals::kernel! {
+    #[kernel(laplacian = BumpLaplacian)]
+    pub Bump = "1 - q^2";
+}
+
+fn main() {}
