@@ -492,3 +492,54 @@ fn probes_are_written_at_every_output_time() {
     assert!(filled > 0 && empty > 0, "{filled} filled, {empty} empty");
     assert!(checked > 0, "no sample point below the surface layer");
 }
+
+/// The Taylor–Couette scene's start-up (the first half second at quick resolution), with
+/// no-slip walls: the turning inner cylinder drags the fluid round (the probe's velocity is
+/// counter-clockwise and largest next to it, the sense of `u_θ = A r + B/r`), the fluid
+/// resists its rotation (a negative torque, the sign of `−4πμB`) and drags the fixed outer
+/// walls along (positive torques), and no particle enters a wall. Its full-resolution
+/// figures, which miss the validation's bars, are in `scenes/taylor-couette.toml`.
+#[test]
+fn the_inner_cylinder_of_taylor_couette_drags_the_fluid_round() {
+    let ov = Overrides {
+        quick: true,
+        end_time: Some(0.5),
+        ..Default::default()
+    };
+    let run = run_once("taylor-couette", &ov);
+    assert_eq!(run.summary.status, "ok");
+    assert_eq!(run.summary.penetrations, 0);
+    assert!(run.scene.no_slip);
+    let end = run.probes.iter().map(|r| r.0).fold(0.0, f64::max);
+    let v: Vec<(f64, f64)> = run
+        .probes
+        .iter()
+        .filter(|r| r.0 == end && r.1 == "radial")
+        .filter_map(|r| r.4.map(|(_, v)| (r.2, v)))
+        .collect();
+    assert!(v.len() >= 20, "{}", v.len());
+    let near_inner = v
+        .iter()
+        .filter(|p| p.0 < 0.6)
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min);
+    let near_outer = v
+        .iter()
+        .filter(|p| p.0 > 0.9)
+        .map(|p| p.1)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        near_inner > 0.1 && near_inner > 3.0 * near_outer.max(0.0),
+        "{v:?}"
+    );
+    let last = |solid: &str| {
+        run.wall_forces
+            .iter()
+            .filter(|r| r.1 == solid && r.0 == end)
+            .map(|r| r.4)
+            .next()
+            .unwrap()
+    };
+    assert!(last("inner") < 0.0, "{}", last("inner"));
+    assert!(last("outer-top") > 0.0 && last("outer-bottom") > 0.0);
+}

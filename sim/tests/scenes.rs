@@ -287,3 +287,56 @@ fn a_solid_s_surface_velocity_is_a_translation_and_a_rotation_about_a_given_cent
         assert_eq!(e.location.map(|l| l.0), Some(line), "{e}");
     }
 }
+
+#[test]
+fn no_slip_walls_need_viscosity_a_twin_and_no_friction() {
+    let physics = "boundary_model = \"mls-contact\"";
+    let with = |extra: &str| bad(physics, &format!("{physics}\n{extra}"));
+    let line = line_of(GOOD, physics) + 1;
+    let e = with("viscous_walls = \"sticky\"");
+    assert!(
+        e.message.contains("unknown physics.viscous_walls `sticky`"),
+        "{e}"
+    );
+    assert_eq!(e.location.map(|l| l.0), Some(line), "{e}");
+    let e = with("viscous_walls = \"no-slip\"");
+    assert!(e.message.contains("needs a physics.viscosity > 0"), "{e}");
+    let e = with("viscous_walls = \"no-slip\"\nviscosity = 0.01\nwall_friction = 0.01");
+    assert!(e.message.contains("choose one"), "{e}");
+    let src = GOOD.replace("\"wendland4\"", "\"cubic\"").replace(
+        physics,
+        &format!("{physics}\nviscous_walls = \"no-slip\"\nviscosity = 0.01"),
+    );
+    let e = parse(&src).expect_err("the B-spline has no twin");
+    assert!(e.message.contains("Laplacian twin"), "{e}");
+    let ok = GOOD.replace(
+        physics,
+        &format!("{physics}\nviscous_walls = \"no-slip\"\nviscosity = 0.01"),
+    );
+    assert!(parse(&ok).unwrap().no_slip);
+    assert!(!parse(GOOD).unwrap().no_slip);
+}
+
+#[test]
+fn a_fluid_block_may_have_holes_and_a_scene_a_reference_table() {
+    let block = "min = [0.0, 0.0]\nmax = [0.5, 0.5]";
+    let holed = "polygon = [[0.0, 0.0], [0.5, 0.0], [0.5, 0.5], [0.0, 0.5], [0.0, 0.0]]\n\
+                 holes = [[[0.2, 0.2], [0.3, 0.2], [0.3, 0.3], [0.2, 0.3], [0.2, 0.2]]]";
+    let full = parse(GOOD).unwrap().particles.len();
+    let src = GOOD.replace(block, holed) + "[reference]\nr1 = 0.5\nomega = 2.0\n";
+    let s = parse(&src).unwrap();
+    // The lattice points of the 0.1 × 0.1 hole (4 of spacing 0.05) are cut out.
+    assert_eq!(s.particles.len(), full - 4);
+    assert!(s
+        .particles
+        .iter()
+        .all(|p| !(0.2 < p.x && p.x < 0.3 && 0.2 < p.y && p.y < 0.3)));
+    assert_eq!(s.reference.get("omega"), Some(&2.0));
+    let e = parse(&GOOD.replace(block, &format!("{block}\nholes = []"))).unwrap_err();
+    assert!(
+        e.message.contains("`holes` are cut out of a `polygon`"),
+        "{e}"
+    );
+    let e = parse(&(GOOD.to_string() + "[reference]\nr1 = nan\n")).unwrap_err();
+    assert!(e.message.contains("reference.r1 must be finite"), "{e}");
+}

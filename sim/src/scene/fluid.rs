@@ -28,6 +28,8 @@ pub(super) struct BlockFile {
     pub min: Option<Spanned<[f64; 2]>>,
     pub max: Option<Spanned<[f64; 2]>>,
     pub polygon: Option<Spanned<Vec<[f64; 2]>>>,
+    /// Polygons cut out of `polygon` (an annulus: a circle with a circle cut out).
+    pub holes: Option<Vec<Spanned<Vec<[f64; 2]>>>>,
 }
 
 /// Validates the particle spacing (with the quick resolution and the override) and the rest
@@ -70,6 +72,12 @@ pub(super) fn particles(
     let mut block_spans = Vec::new();
     for (k, b) in file.blocks.get_ref().iter().enumerate() {
         let what = format!("fluid block {}", k + 1);
+        if b.holes.is_some() && b.polygon.is_none() {
+            return Err(c.err(
+                file.blocks.span(),
+                format!("{what}: `holes` are cut out of a `polygon`, and this block has none"),
+            ));
+        }
         let (pts, span) = match (&b.min, &b.max, &b.polygon) {
             (Some(mn), Some(mx), None) => {
                 let lo = finite_pt(c, mn, &format!("{what}: min"))?;
@@ -87,12 +95,19 @@ pub(super) fn particles(
             }
             (None, None, Some(poly)) => {
                 let ring = closed_ring(c, poly, &format!("{what}: polygon"))?;
-                (lattice_ring(&ring, spacing), poly.span())
+                let mut pts = lattice_ring(&ring, spacing);
+                for (h, hole) in b.holes.iter().flatten().enumerate() {
+                    let cut = closed_ring(c, hole, &format!("{what}: hole {}", h + 1))?;
+                    pts.retain(|p| !geometry::point_in_ring(*p, &cut));
+                }
+                (pts, poly.span())
             }
             _ => {
                 return Err(c.err(
                     file.blocks.span(),
-                    format!("{what} needs either `min` and `max` or `polygon`"),
+                    format!(
+                        "{what} needs either `min` and `max` or `polygon` (with optional `holes`)"
+                    ),
                 ))
             }
         };

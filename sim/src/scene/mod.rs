@@ -49,6 +49,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "cavity-100",
         include_str!("../../../scenes/cavity-100.toml"),
     ),
+    (
+        "taylor-couette",
+        include_str!("../../../scenes/taylor-couette.toml"),
+    ),
     ("corner-30", include_str!("../../../scenes/corner-30.toml")),
     ("corner-45", include_str!("../../../scenes/corner-45.toml")),
     ("corner-60", include_str!("../../../scenes/corner-60.toml")),
@@ -79,6 +83,10 @@ struct SceneFile {
     dam_break: Option<dam_break::DamBreakFile>,
     #[serde(default)]
     probes: Vec<probes::ProbeFile>,
+    /// A validation scene's analytic parameters (numbers by name), for the validation and any
+    /// user's script; the simulator itself reads none of them.
+    #[serde(default)]
+    reference: std::collections::BTreeMap<String, Spanned<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -201,6 +209,8 @@ pub struct Scene {
     pub viscosity: f64,
     /// Kinematic viscosity of the wall friction.
     pub wall_friction: f64,
+    /// No-slip walls by the exact viscous wall term (`physics.viscous_walls = "no-slip"`).
+    pub no_slip: bool,
     /// Boundary pressure model.
     pub model: BoundaryModel,
     /// Evaluate the boundary integrals in double-double (`integrals::Precision::Exact`) instead
@@ -221,6 +231,9 @@ pub struct Scene {
     pub dam_break: Option<DamBreak>,
     /// The `[[probes]]`: segments sampled at every output time into `probes.csv`.
     pub probes: Vec<Probe>,
+    /// The `[reference]` table of a validation scene: the parameters of its analytic
+    /// reference, by name (finite numbers; empty for other scenes).
+    pub reference: std::collections::BTreeMap<String, f64>,
 }
 
 impl Scene {
@@ -375,6 +388,13 @@ impl Scene {
         )?;
         let dam_break = dam_break::dam_break(&c, &file.dam_break)?;
         let probes = probes::probes(&c, &file.probes, (dmin, dmax))?;
+        let mut reference = std::collections::BTreeMap::new();
+        for (key, value) in &file.reference {
+            if !value.get_ref().is_finite() {
+                return Err(c.err(value.span(), format!("reference.{key} must be finite")));
+            }
+            reference.insert(key.clone(), *value.get_ref());
+        }
         Ok(Scene {
             name,
             description: file.description,
@@ -390,6 +410,7 @@ impl Scene {
             gravity: physics.gravity,
             viscosity: physics.viscosity,
             wall_friction: physics.wall_friction,
+            no_slip: physics.no_slip,
             model: physics.model,
             exact_integrals: file.physics.exact_integrals,
             solver,
@@ -399,6 +420,7 @@ impl Scene {
             settle_time: run.settle_time,
             dam_break,
             probes,
+            reference,
         })
     }
 }

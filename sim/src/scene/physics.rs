@@ -80,6 +80,8 @@ pub(super) struct PhysicsFile {
     pub viscosity: Spanned<f64>,
     #[serde(default = "zero")]
     pub wall_friction: Spanned<f64>,
+    /// `"no-slip"`: the exact viscous wall term (`forces/no_slip.rs`) instead of the friction.
+    pub viscous_walls: Option<Spanned<String>>,
     pub boundary_model: Spanned<String>,
     #[serde(default = "d_tri")]
     pub triangle_size: Spanned<f64>,
@@ -103,6 +105,7 @@ pub(super) struct Physics {
     pub gravity: V2,
     pub viscosity: f64,
     pub wall_friction: f64,
+    pub no_slip: bool,
 }
 
 /// Validates the `[physics]` section (but the triangle size), with the overrides.
@@ -140,6 +143,50 @@ pub(super) fn physics(c: &Ctx, file: &PhysicsFile, ov: &Overrides) -> Result<Phy
     }
     let viscosity = non_negative(c, &file.viscosity, "physics.viscosity")?;
     let wall_friction = non_negative(c, &file.wall_friction, "physics.wall_friction")?;
+    let no_slip = match &file.viscous_walls {
+        None => false,
+        Some(v) => {
+            if v.get_ref() != "no-slip" {
+                return Err(c.err(
+                    v.span(),
+                    format!(
+                        "unknown physics.viscous_walls `{}`; expected \"no-slip\" (or leave it \
+                         out for the wall friction of physics.wall_friction)",
+                        v.get_ref()
+                    ),
+                ));
+            }
+            if viscosity <= 0.0 {
+                return Err(c.err(
+                    v.span(),
+                    "physics.viscous_walls = \"no-slip\" needs a physics.viscosity > 0",
+                ));
+            }
+            if wall_friction > 0.0 {
+                return Err(c.err(
+                    file.wall_friction.span(),
+                    "physics.wall_friction and physics.viscous_walls = \"no-slip\" are two \
+                     models of the same wall term: choose one",
+                ));
+            }
+            let twin = match kernel {
+                KernelChoice::Compact(k) => k.laplacian().is_some(),
+                KernelChoice::Gaussian(_) => false,
+            };
+            if !twin {
+                return Err(c.err(
+                    v.span(),
+                    format!(
+                        "physics.viscous_walls = \"no-slip\" needs a kernel whose k'(q)/q is a \
+                         polynomial (its Laplacian twin: wendland2, wendland4, wendland6, poly6); \
+                         the kernel is {}",
+                        kernel.name()
+                    ),
+                ));
+            }
+            true
+        }
+    };
 
     Ok(Physics {
         kernel,
@@ -148,5 +195,6 @@ pub(super) fn physics(c: &Ctx, file: &PhysicsFile, ov: &Overrides) -> Result<Phy
         gravity: V2::new(gx, gy),
         viscosity,
         wall_friction,
+        no_slip,
     })
 }

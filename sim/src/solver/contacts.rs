@@ -8,7 +8,7 @@ use crate::boundary::MlsPlaneTerm;
 use crate::geometry::{self, P2, V2};
 use crate::scene::BoundaryModel;
 
-use super::{solid, Sim, BLOCK};
+use super::{forces, solid, Sim, BLOCK};
 
 /// Each particle's sums over the walls (all solids together).
 #[derive(Debug, Clone)]
@@ -81,6 +81,10 @@ pub(super) struct ContactBlock {
     pub plane_off: Vec<u32>,
     pub plane: Vec<MlsPlaneTerm>,
     pub dq: Vec<V2>,
+    /// No-slip walls (`forces/no_slip.rs`): each stored contact's wall sums `(κ, A)` and each
+    /// particle's totals (empty otherwise).
+    pub visc: Vec<(f64, V2)>,
+    pub visc_sums: Vec<(f64, V2)>,
     /// Scratch of `boundary_contacts`: the block's (particle, triangle) pairs within `h`, in
     /// order, with each one's particle (index in the block), solid, triangle and closest point,
     /// and the batch entry points' results.
@@ -88,6 +92,7 @@ pub(super) struct ContactBlock {
     contact: Vec<(u32, u32, u32, P2)>,
     vg: Vec<Result<integrals::ValueGradient, integrals::IntegralError>>,
     full: Vec<Result<integrals::TriangleIntegrals, integrals::IntegralError>>,
+    twin: Vec<Result<integrals::TriangleIntegrals, integrals::IntegralError>>,
 }
 
 impl ContactBlock {
@@ -110,6 +115,8 @@ impl<K: Kernel> Sim<K> {
         let x = &self.fluid.x;
         let solids = &self.solids;
         let rotating = solids.iter().any(|s| s.velocity.rotating());
+        let no_slip = self.forces.no_slip;
+        let floor = 0.5 * self.dx;
         let wall = &mut self.wall;
         self.contacts
             .par_iter_mut()
@@ -127,6 +134,8 @@ impl<K: Kernel> Sim<K> {
                 bc.g0.clear();
                 bc.closest.clear();
                 bc.gk.clear();
+                bc.visc.clear();
+                bc.visc_sums.clear();
                 bc.pairs.clear();
                 bc.contact.clear();
                 let start = b * BLOCK;
@@ -173,6 +182,10 @@ impl<K: Kernel> Sim<K> {
                 } else {
                     integrals::value_and_gradient_many::<K>(&bc.pairs, precision, &mut bc.vg);
                 }
+                // No-slip walls: the Laplacian twin's integrals of the same pairs.
+                if let Some(ns) = &no_slip {
+                    ns.lap.integrate_many(&bc.pairs, precision, &mut bc.twin);
+                }
                 let mut c = 0;
                 let sums = gb.iter_mut().zip(m0b.iter_mut()).zip(wvb.iter_mut());
                 for (l, ((gb, m0b), wvb)) in sums.enumerate() {
@@ -180,6 +193,15 @@ impl<K: Kernel> Sim<K> {
                     let mut m0 = 0.0;
                     let mut g0 = V2::zeros();
                     let mut vb = 0.0;
+                    let mut visc = (0.0, V2::zeros());
+                    // The particle's closest wall point, and the wall's velocity there.
+                    let (xi, dist, dir) = (x[start + l], wd[l], wdir[l]);
+                    let vws = if no_slip.is_some() && dist.is_finite() {
+                        let surface = &solids[wsolid[l] as usize].velocity;
+                        surface.at(xi + dir * dist)
+                    } else {
+                        V2::zeros()
+                    };
                     while c < bc.contact.len() && bc.contact[c].0 as usize == l {
                         let (_, s, t, q) = bc.contact[c];
                         // Errors only come from non-finite input, which the step checks
@@ -191,6 +213,10 @@ impl<K: Kernel> Sim<K> {
                                 .map(|r| (r.value(), r.gradient(), Some(r.gradient_weights())))
                         } else {
                             bc.vg[c].as_ref().ok().map(|r| (r.value, r.gradient, None))
+                        };
+                        let twin = match &no_slip {
+                            Some(_) => bc.twin[c].as_ref().ok().map(|t| t.value_weights()),
+                            None => None,
                         };
                         c += 1;
                         let Some((tm0, tg0, gk)) = r else {
@@ -217,6 +243,28 @@ impl<K: Kernel> Sim<K> {
                         if let (Some(gk), BoundaryModel::MlsBarycentric) = (gk, model) {
                             bc.gk.push(gk);
                         }
+                        if no_slip.is_some() {
+                            let corners = &solids[s as usize].mesh.corners[t as usize];
+                            let one = match twin {
+                                Some(vk) => forces::NoSlip::contact_sums(
+                                    vk,
+                                    corners,
+                                    |p| surface.at(p),
+                                    xi,
+                                    dist,
+                                    dir,
+                                    vws,
+                                    floor,
+                                ),
+                                None => (0.0, V2::zeros()),
+                            };
+                            visc.0 += one.0;
+                            visc.1 += one.1;
+                            bc.visc.push(one);
+                        }
+                    }
+                    if no_slip.is_some() {
+                        bc.visc_sums.push(visc);
                     }
                     *gb = g0 * rho0;
                     *m0b = m0;

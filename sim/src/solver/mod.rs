@@ -16,6 +16,8 @@
 //! divergence solver:  κᵢ ← max(0, κᵢ + (Dρᵢ/Dt − max(ρ₀ − ρᵢ, 0)/Δt) αᵢ / Δt)
 //! viscosity           aᵢ = 2(d+2) ν Σⱼ (m/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01h²) ∇Wᵢⱼ   (eq. 57)
 //! wall friction       aᵢ = −2(d+2) ν_w |nᵢ| / √(dᵢ² + 0.01h²) · (vᵢ − (vᵢ·n̂ᵢ)n̂ᵢ),  nᵢ = Σ_T G0  (eq. 54)
+//! no-slip walls       aᵢ = 2ν Σⱼ (2mⱼ/(ρᵢ+ρⱼ)) (vⱼ − vᵢ) Fᵢⱼ + 2ν Σ_T ∫_T (v_ext − vᵢ) F   (instead of
+//!                     the two above; F = −w'(q)/(q h⁴), exact wall integrals: forces/no_slip.rs)
 //! ```
 //! Each solver iteration recomputes the velocity from the accumulated pressures,
 //! `v = v_adv + Δt aᵖ(κ)`, so the non-negativity of `κ` and of the MLS pressures is exact.
@@ -312,11 +314,15 @@ impl<K: Kernel> Sim<K> {
             .sqrt()
             .max(self.wall_speed);
         let params = &self.pressure.params;
-        let dt = if vmax > 0.0 {
+        let mut dt = if vmax > 0.0 {
             (params.cfl * self.dx / vmax).min(params.max_dt)
         } else {
             params.max_dt
         };
+        // No-slip walls: the explicit viscous step's limit too.
+        if let Some(ns) = &self.forces.no_slip {
+            dt = dt.min(ns.max_dt(self.h));
+        }
         (dt, vmax)
     }
 

@@ -12,13 +12,22 @@
 use integrals::Kernel;
 use rayon::prelude::*;
 
-use crate::geometry::V2;
+use crate::geometry::{P2, V2};
 
 use super::pressure::{BySolid, WallTerms};
 use super::{Sim, BLOCK};
 
 /// Per solid: force and torque (about its reference point).
 pub(super) type SolidLoads = Vec<(V2, f64)>;
+
+/// Adds to `load` (one solid's, torque about `reference`) the reaction to the acceleration `a`
+/// that a particle of mass `m` at `x` receives from it: `−m a`, acting at the particle.
+#[inline]
+fn react(load: &mut (V2, f64), a: V2, m: f64, x: P2, reference: P2) {
+    let fs = -(a * m);
+    load.0 += fs;
+    load.1 += (x - reference).perp(&fs);
+}
 
 /// `Σ` of per-block loads, solid by solid.
 fn sum_loads(a: SolidLoads, b: SolidLoads) -> SolidLoads {
@@ -74,9 +83,7 @@ impl<K: Kernel> Sim<K> {
                     );
                     for (s, (ai, load)) in each.iter().zip(loads.iter_mut()).enumerate() {
                         // The particle receives `mᵢ aᵢ`; the solid the opposite, at the particle.
-                        let fs = -(ai * mass[i]);
-                        load.0 += fs;
-                        load.1 += (x[i] - refs[s]).perp(&fs);
+                        react(load, *ai, mass[i], x[i], refs[s]);
                     }
                 }
                 loads
@@ -88,6 +95,9 @@ impl<K: Kernel> Sim<K> {
     /// the step's update, as [`Sim::non_pressure`] applies it), on each particle's closest
     /// solid.
     pub(super) fn friction_loads(&self, dt: f64) -> SolidLoads {
+        if self.forces.no_slip.is_some() {
+            return self.no_slip_loads(dt);
+        }
         let n = self.solids.len();
         let friction = self.forces.wall_friction;
         if !friction.active() {
@@ -107,13 +117,46 @@ impl<K: Kernel> Sim<K> {
                         let slip = f.v[i] - w.velocity_at(&self.solids, i, f.x[i]);
                         friction.add(&mut a, slip, w.gb[i] / self.rho0, w.dist[i], h2, dt);
                         let s = w.solid[i] as usize;
-                        let fs = -(a * f.mass[i]);
-                        loads[s].0 += fs;
-                        loads[s].1 += (f.x[i] - refs[s]).perp(&fs);
+                        react(&mut loads[s], a, f.mass[i], f.x[i], refs[s]);
                     }
                     loads
                 },
             )
+            .reduce(|| vec![(V2::zeros(), 0.0); n], sum_loads)
+    }
+
+    /// The loads of the no-slip walls' viscous term in a step of `Δt` at the current velocities
+    /// (as [`Sim::non_pressure`] applies it, implicitly), each contact's part on its solid.
+    pub(super) fn no_slip_loads(&self, dt: f64) -> SolidLoads {
+        let n = self.solids.len();
+        let Some(ns) = self.forces.no_slip else {
+            return vec![(V2::zeros(), 0.0); n];
+        };
+        let h = self.h;
+        let c = ns.wall_factor(h);
+        let f = &self.fluid;
+        let refs: Vec<_> = self.solids.iter().map(|s| s.reference).collect();
+        self.contacts
+            .par_iter()
+            .enumerate()
+            .map(|(b, bc)| {
+                let mut loads = vec![(V2::zeros(), 0.0); n];
+                for l in 0..bc.visc_sums.len() {
+                    let i = b * BLOCK + l;
+                    let kappa = bc.visc_sums[l].0;
+                    if kappa == 0.0 {
+                        continue;
+                    }
+                    let implicit = c / (1.0 + dt * c * kappa);
+                    for k in bc.range(l) {
+                        let (kc, ac) = bc.visc[k];
+                        let a = (ac - f.v[i] * kc) * implicit;
+                        let s = bc.solid[k] as usize;
+                        react(&mut loads[s], a, f.mass[i], f.x[i], refs[s]);
+                    }
+                }
+                loads
+            })
             .reduce(|| vec![(V2::zeros(), 0.0); n], sum_loads)
     }
 

@@ -1,6 +1,7 @@
 //! The non-pressure forces, one unit each: [`Gravity`], [`Viscosity`] (paper eq. 57) and
-//! [`WallFriction`] (eq. 54), summed per particle in that order into the accelerations the
-//! step applies before the pressure solve.
+//! [`WallFriction`] (eq. 54), or for no-slip walls [`NoSlip`] (Brookshaw's Laplacian and the
+//! exact viscous wall term) instead of the last two, summed per particle in that order into
+//! the accelerations the step applies before the pressure solve.
 
 use integrals::Kernel;
 use rayon::prelude::*;
@@ -10,9 +11,11 @@ use crate::scene::Scene;
 
 use super::{Sim, BLOCK};
 
+mod no_slip;
 mod viscosity;
 mod wall_friction;
 
+pub use no_slip::NoSlip;
 pub use viscosity::Viscosity;
 pub use wall_friction::WallFriction;
 
@@ -35,19 +38,39 @@ pub struct Forces {
     pub viscosity: Viscosity,
     /// Friction at the walls.
     pub wall_friction: WallFriction,
+    /// No-slip walls: the fluid's viscosity by Brookshaw's Laplacian and the exact viscous wall
+    /// term (instead of `viscosity` and `wall_friction`, then inactive).
+    pub no_slip: Option<NoSlip>,
 }
 
 impl Forces {
     /// The scene's gravity, viscosity and wall friction.
     pub fn new(scene: &Scene) -> Forces {
+        // (The scene checked that the kernel has a Laplacian twin.)
+        let lap = match scene.kernel {
+            integrals::kernels::KernelChoice::Compact(k) => k.laplacian(),
+            integrals::kernels::KernelChoice::Gaussian(_) => None,
+        };
+        let no_slip = match (scene.no_slip, lap) {
+            (true, Some(lap)) => Some(NoSlip {
+                nu: scene.viscosity,
+                lap,
+            }),
+            _ => None,
+        };
         Forces {
             gravity: Gravity { g: scene.gravity },
             viscosity: Viscosity {
-                nu: scene.viscosity,
+                nu: if no_slip.is_some() {
+                    0.0
+                } else {
+                    scene.viscosity
+                },
             },
             wall_friction: WallFriction {
                 nu: scene.wall_friction,
             },
+            no_slip,
         }
     }
 }
@@ -57,13 +80,16 @@ impl<K: Kernel> Sim<K> {
     /// friction.
     pub(super) fn non_pressure(&mut self, dt: f64) {
         let h2 = self.h * self.h;
+        let h = self.h;
         let Forces {
             gravity,
             viscosity,
             wall_friction,
+            no_slip,
         } = self.forces;
         let f = &self.fluid;
-        let (x, v, rho) = (&f.x, &f.v, &f.rho);
+        let (x, v, rho, mass) = (&f.x, &f.v, &f.rho, &f.mass);
+        let contacts = &self.contacts;
         let (wall, solids) = (&self.wall, &self.solids);
         let (gb, wd) = (&wall.gb, &wall.dist);
         let rho0 = self.rho0;
@@ -74,6 +100,7 @@ impl<K: Kernel> Sim<K> {
             .enumerate()
             .for_each(|(b, acc)| {
                 let blk = &nb[b];
+                let bc = &contacts[b];
                 for (l, a) in acc.iter_mut().enumerate() {
                     let i = b * BLOCK + l;
                     let mut ai = gravity.g;
@@ -83,6 +110,13 @@ impl<K: Kernel> Sim<K> {
                     if wall_friction.active() && wd[i].is_finite() {
                         let slip = v[i] - wall.velocity_at(solids, i, x[i]);
                         wall_friction.add(&mut ai, slip, gb[i] / rho0, wd[i], h2, dt);
+                    }
+                    if let Some(ns) = &no_slip {
+                        ai += ns.fluid_accel(i, blk.range(l), blk, x, v, rho, mass, h);
+                        let (kappa, sum) = bc.visc_sums[l];
+                        if kappa != 0.0 {
+                            ai += ns.wall_accel(kappa, sum, v[i], h, dt);
+                        }
                     }
                     *a = ai;
                 }
