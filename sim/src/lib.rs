@@ -21,6 +21,7 @@ pub mod geometry;
 pub mod grid;
 pub mod martin_moyce;
 pub mod output;
+pub mod periodic;
 pub mod probes;
 pub mod render;
 pub mod run;

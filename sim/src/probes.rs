@@ -18,11 +18,16 @@ use crate::scene::Probe;
 use crate::solver::Fluid;
 
 /// The interpolated velocity and density at `x`, or `None` where no particle is within `h`.
-pub fn sample<K: Kernel>(fluid: &Fluid, h: f64, x: P2) -> Option<(V2, f64)> {
+pub fn sample<K: Kernel>(
+    fluid: &Fluid,
+    h: f64,
+    x: P2,
+    periodic: &crate::periodic::Periodic,
+) -> Option<(V2, f64)> {
     let (mut vol, mut mom, mut mass) = (0.0, V2::zeros(), 0.0);
     let inv_h = 1.0 / h;
     for j in 0..fluid.len() {
-        let q = (x - fluid.x[j]).norm() * inv_h;
+        let q = periodic.wrap(x - fluid.x[j]).norm() * inv_h;
         if q >= 1.0 {
             continue;
         }
@@ -45,6 +50,7 @@ pub fn write_rows<K: Kernel>(
     probes: &[Probe],
     fluid: &Fluid,
     h: f64,
+    periodic: &crate::periodic::Periodic,
 ) -> std::io::Result<()> {
     for p in probes {
         for (i, x) in p.samples().into_iter().enumerate() {
@@ -55,7 +61,7 @@ pub fn write_rows<K: Kernel>(
                 x.x,
                 x.y
             )?;
-            match sample::<K>(fluid, h, x) {
+            match sample::<K>(fluid, h, x, periodic) {
                 Some((u, rho)) => writeln!(out, ",{},{},{rho}", u.x, u.y)?,
                 None => writeln!(out, ",,,")?,
             }
@@ -67,6 +73,7 @@ pub fn write_rows<K: Kernel>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::periodic::Periodic;
     use integrals::kernels::Wendland4;
 
     /// A square lattice of spacing `dx` over `[0, 1]²` with the velocity `u` and density `rho`
@@ -87,11 +94,12 @@ mod tests {
         let f = lattice(0.05, u, rho);
         let h = 0.15;
         for x in [P2::new(0.5, 0.5), P2::new(0.01, 0.3), P2::new(0.999, 0.999)] {
-            let (su, srho) = sample::<Wendland4>(&f, h, x).expect("fluid nearby");
+            let (su, srho) =
+                sample::<Wendland4>(&f, h, x, &Periodic::none()).expect("fluid nearby");
             assert!((su - u).norm() < 1e-14 * u.norm(), "{x}: {su}");
             assert!((srho - rho).abs() < 1e-12 * rho, "{x}: {srho}");
         }
-        assert!(sample::<Wendland4>(&f, h, P2::new(1.5, 0.5)).is_none());
+        assert!(sample::<Wendland4>(&f, h, P2::new(1.5, 0.5), &Periodic::none()).is_none());
     }
 
     #[test]
@@ -103,7 +111,7 @@ mod tests {
             f.v[j] = V2::new(2.0 * f.x[j].x - f.x[j].y, 0.5 + f.x[j].y);
         }
         let x = P2::new(0.525, 0.475); // a lattice point: the neighbourhood is symmetric
-        let (su, _) = sample::<Wendland4>(&f, 0.15, x).expect("fluid nearby");
+        let (su, _) = sample::<Wendland4>(&f, 0.15, x, &Periodic::none()).expect("fluid nearby");
         let want = V2::new(2.0 * x.x - x.y, 0.5 + x.y);
         assert!((su - want).norm() < 1e-13, "{su} vs {want}");
     }
@@ -118,7 +126,7 @@ mod tests {
             points: 4,
         };
         let mut out = Vec::new();
-        write_rows::<Wendland4>(&mut out, 0.25, &[probe], &f, 0.3).unwrap();
+        write_rows::<Wendland4>(&mut out, 0.25, &[probe], &f, 0.3, &Periodic::none()).unwrap();
         let text = String::from_utf8(out).unwrap();
         let rows: Vec<&str> = text.lines().collect();
         assert_eq!(rows.len(), 4);

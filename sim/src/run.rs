@@ -223,8 +223,15 @@ impl Writer<'_> {
             let path = out.join("probes.csv");
             io(
                 &path,
-                probes::write_rows::<K>(file, sim.time, &self.scene.probes, &sim.fluid, sim.h)
-                    .and_then(|()| file.flush()),
+                probes::write_rows::<K>(
+                    file,
+                    sim.time,
+                    &self.scene.probes,
+                    &sim.fluid,
+                    sim.h,
+                    &sim.periodic,
+                )
+                .and_then(|()| file.flush()),
             )?;
         }
         let path = out.join("wall_forces.csv");

@@ -543,3 +543,51 @@ fn the_inner_cylinder_of_taylor_couette_drags_the_fluid_round() {
     assert!(last("inner") < 0.0, "{}", last("inner"));
     assert!(last("outer-top") > 0.0 && last("outer-bottom") > 0.0);
 }
+
+/// A periodic channel has no seam: at the start, every particle of a row across the channel
+/// has the same density and mass as the row's others (and nearly the same neighbour count),
+/// those next to the
+/// periodic boundary included (they see the far side's particles and walls through their
+/// images; without them they would miss up to half their support).
+#[test]
+fn a_periodic_channel_has_no_seam() {
+    for name in ["couette", "poiseuille"] {
+        let scene = scene::load(
+            name,
+            &Overrides {
+                quick: true,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(scene.periodic, [true, false]);
+        let sim = sim::solver::Sim::<integrals::kernels::Wendland4>::new(&scene);
+        let f = &sim.fluid;
+        let mut rows: HashMap<i64, Vec<usize>> = HashMap::new();
+        for (i, p) in f.x.iter().enumerate() {
+            rows.entry((p.y / scene.spacing).floor() as i64)
+                .or_default()
+                .push(i);
+        }
+        assert!(rows.len() >= 10);
+        for (row, members) in &rows {
+            let first = members[0];
+            for &i in members {
+                // (Neighbour counts may differ by the lattice points at exactly `h`, where
+                // `W` vanishes: rounding decides on which side they fall.)
+                assert!(
+                    f.neighbours[i].abs_diff(f.neighbours[first]) <= 4,
+                    "{name} row {row}"
+                );
+                assert!(
+                    (f.rho[i] - f.rho[first]).abs() <= 1e-12 * f.rho[first],
+                    "{name} row {row}"
+                );
+                assert!(
+                    (f.mass[i] - f.mass[first]).abs() <= 1e-12 * f.mass[first],
+                    "{name} row {row}"
+                );
+            }
+        }
+    }
+}

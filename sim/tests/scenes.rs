@@ -340,3 +340,38 @@ fn a_fluid_block_may_have_holes_and_a_scene_a_reference_table() {
     let e = parse(&(GOOD.to_string() + "[reference]\nr1 = nan\n")).unwrap_err();
     assert!(e.message.contains("reference.r1 must be finite"), "{e}");
 }
+
+#[test]
+fn periodic_axes_are_checked() {
+    let with = |src: &str, axes: &str| {
+        src.replace(
+            "max = [1.1, 1.1]\n",
+            &format!("max = [1.1, 1.1]\nperiodic = {axes}\n"),
+        )
+    };
+    // The floor spans the domain's width exactly: it stays inside, and the particles see it
+    // across the seam.
+    let s = parse(&with(GOOD, "[\"x\"]")).unwrap();
+    assert_eq!(s.periodic, [true, false]);
+    let period = s.periodicity().period;
+    assert!(
+        period[1].is_none() && (period[0].unwrap() - 1.2).abs() < 1e-12,
+        "{period:?}"
+    );
+    assert_eq!(parse(GOOD).unwrap().periodic, [false, false]);
+    let wide = GOOD.replace("[[-0.1, -0.1], [1.1, -0.1]", "[[-0.2, -0.1], [1.1, -0.1]");
+    let wide = wide.replace("[-0.1, 0.0], [-0.1, -0.1]]", "[-0.2, 0.0], [-0.2, -0.1]]");
+    let e = parse(&with(&wide, "[\"x\"]")).unwrap_err();
+    assert!(
+        e.message
+            .contains("wall `floor` reaches across the periodic boundary"),
+        "{e}"
+    );
+    let e = parse(&with(GOOD, "[\"z\"]")).unwrap_err();
+    assert!(e.message.contains("unknown axis `z`"), "{e}");
+    let e = parse(&with(GOOD, "[\"x\", \"x\"]")).unwrap_err();
+    assert!(e.message.contains("`x` twice"), "{e}");
+    let coarse = with(GOOD, "[\"x\"]").replace("spacing = 0.05", "spacing = 0.2");
+    let e = parse(&coarse).unwrap_err();
+    assert!(e.message.contains("less than 3 support radii"), "{e}");
+}

@@ -53,6 +53,11 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "taylor-couette",
         include_str!("../../../scenes/taylor-couette.toml"),
     ),
+    ("couette", include_str!("../../../scenes/couette.toml")),
+    (
+        "poiseuille",
+        include_str!("../../../scenes/poiseuille.toml"),
+    ),
     ("corner-30", include_str!("../../../scenes/corner-30.toml")),
     ("corner-45", include_str!("../../../scenes/corner-45.toml")),
     ("corner-60", include_str!("../../../scenes/corner-60.toml")),
@@ -94,6 +99,8 @@ struct SceneFile {
 struct DomainFile {
     min: Spanned<[f64; 2]>,
     max: Spanned<[f64; 2]>,
+    /// The periodic axes, `["x"]`, `["y"]` or both.
+    periodic: Option<Spanned<Vec<String>>>,
 }
 
 fn zero() -> Spanned<f64> {
@@ -205,6 +212,9 @@ pub struct Scene {
     pub support_factor: f64,
     /// Gravity.
     pub gravity: V2,
+    /// An acceleration added to gravity in the momentum equation (`physics.body_force`: drives
+    /// a channel flow; not part of the hydrostatic start or the potential energy).
+    pub body_force: V2,
     /// Kinematic viscosity of paper eq. 57.
     pub viscosity: f64,
     /// Kinematic viscosity of the wall friction.
@@ -234,6 +244,22 @@ pub struct Scene {
     /// The `[reference]` table of a validation scene: the parameters of its analytic
     /// reference, by name (finite numbers; empty for other scenes).
     pub reference: std::collections::BTreeMap<String, f64>,
+    /// Whether the domain is periodic along x and along y (`domain.periodic`).
+    pub periodic: [bool; 2],
+}
+
+impl Scene {
+    /// The domain's periodic axes for the solver.
+    pub fn periodicity(&self) -> crate::periodic::Periodic {
+        let len = [
+            self.domain_max.x - self.domain_min.x,
+            self.domain_max.y - self.domain_min.y,
+        ];
+        crate::periodic::Periodic {
+            lo: self.domain_min,
+            period: [0, 1].map(|a| self.periodic[a].then_some(len[a])),
+        }
+    }
 }
 
 impl Scene {
@@ -386,6 +412,14 @@ impl Scene {
             solver.cfl,
             spacing,
         )?;
+        let periodic = periodic_axes(
+            &c,
+            &file.domain,
+            (dmin, dmax),
+            physics.support_factor * spacing,
+            &triangles,
+            &solids,
+        )?;
         let dam_break = dam_break::dam_break(&c, &file.dam_break)?;
         let probes = probes::probes(&c, &file.probes, (dmin, dmax))?;
         let mut reference = std::collections::BTreeMap::new();
@@ -408,6 +442,7 @@ impl Scene {
             kernel: physics.kernel,
             support_factor: physics.support_factor,
             gravity: physics.gravity,
+            body_force: physics.body_force,
             viscosity: physics.viscosity,
             wall_friction: physics.wall_friction,
             no_slip: physics.no_slip,
@@ -421,8 +456,73 @@ impl Scene {
             dam_break,
             probes,
             reference,
+            periodic,
         })
     }
+}
+
+/// Validates `domain.periodic`: known axes, each at least `3h` long, with every wall inside the
+/// domain along it (a periodic domain repeats its walls: one reaching across the seam would
+/// overlap its own image).
+fn periodic_axes(
+    c: &Ctx,
+    d: &DomainFile,
+    (dmin, dmax): (P2, P2),
+    h: f64,
+    triangles: &[BoundaryTriangle],
+    solids: &[SolidSpec],
+) -> Result<[bool; 2], SceneError> {
+    let mut axes = [false; 2];
+    let Some(list) = &d.periodic else {
+        return Ok(axes);
+    };
+    for name in list.get_ref() {
+        let a = match name.as_str() {
+            "x" => 0,
+            "y" => 1,
+            other => {
+                return Err(c.err(
+                    list.span(),
+                    format!("domain.periodic: unknown axis `{other}`; expected \"x\" or \"y\""),
+                ))
+            }
+        };
+        if axes[a] {
+            return Err(c.err(list.span(), format!("domain.periodic: `{name}` twice")));
+        }
+        axes[a] = true;
+        let (lo, hi) = (dmin[a], dmax[a]);
+        if hi - lo < 3.0 * h {
+            return Err(c.err(
+                list.span(),
+                format!(
+                    "domain.periodic: the domain is {} long along {name}, less than 3 support \
+                     radii ({})",
+                    hi - lo,
+                    3.0 * h
+                ),
+            ));
+        }
+        let eps = 1e-9 * (hi - lo);
+        for t in triangles {
+            if let Some(p) = t
+                .vertices
+                .iter()
+                .find(|p| p[a] < lo - eps || p[a] > hi + eps)
+            {
+                return Err(c.err(
+                    list.span(),
+                    format!(
+                        "domain.periodic: the wall `{}` reaches across the periodic boundary \
+                         along {name} (a vertex at ({}, {})); keep walls within the domain \
+                         along a periodic axis, whose images the particles see",
+                        solids[t.solid].name, p.x, p.y
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(axes)
 }
 
 /// Validates the `[domain]` section: its corners.

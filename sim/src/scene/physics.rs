@@ -76,6 +76,8 @@ pub(super) struct PhysicsFile {
     #[serde(default = "default_support")]
     pub support: Spanned<f64>,
     pub gravity: Spanned<[f64; 2]>,
+    /// An acceleration added to gravity (a body force driving a channel flow).
+    pub body_force: Option<Spanned<[f64; 2]>>,
     #[serde(default = "zero")]
     pub viscosity: Spanned<f64>,
     #[serde(default = "zero")]
@@ -103,6 +105,7 @@ pub(super) struct Physics {
     pub model: BoundaryModel,
     pub support_factor: f64,
     pub gravity: V2,
+    pub body_force: V2,
     pub viscosity: f64,
     pub wall_friction: f64,
     pub no_slip: bool,
@@ -141,6 +144,16 @@ pub(super) fn physics(c: &Ctx, file: &PhysicsFile, ov: &Overrides) -> Result<Phy
     if !(gx.is_finite() && gy.is_finite()) {
         return Err(c.err(file.gravity.span(), "gravity must be finite"));
     }
+    let body_force = match &file.body_force {
+        None => V2::zeros(),
+        Some(f) => {
+            let [fx, fy] = *f.get_ref();
+            if !(fx.is_finite() && fy.is_finite()) {
+                return Err(c.err(f.span(), "physics.body_force must be finite"));
+            }
+            V2::new(fx, fy)
+        }
+    };
     let viscosity = non_negative(c, &file.viscosity, "physics.viscosity")?;
     let wall_friction = non_negative(c, &file.wall_friction, "physics.wall_friction")?;
     let no_slip = match &file.viscous_walls {
@@ -193,6 +206,7 @@ pub(super) fn physics(c: &Ctx, file: &PhysicsFile, ov: &Overrides) -> Result<Phy
         model,
         support_factor,
         gravity: V2::new(gx, gy),
+        body_force,
         viscosity,
         wall_friction,
         no_slip,

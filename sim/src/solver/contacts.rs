@@ -86,10 +86,11 @@ pub(super) struct ContactBlock {
     pub visc: Vec<(f64, V2)>,
     pub visc_sums: Vec<(f64, V2)>,
     /// Scratch of `boundary_contacts`: the block's (particle, triangle) pairs within `h`, in
-    /// order, with each one's particle (index in the block), solid, triangle and closest point,
+    /// order, with each one's particle (index in the block), solid, triangle, closest point (in
+    /// the particle's frame) and the periodic image that saw it (0: the particle itself),
     /// and the batch entry points' results.
     pairs: Vec<integrals::Pair>,
-    contact: Vec<(u32, u32, u32, P2)>,
+    contact: Vec<(u32, u32, u32, P2, u32)>,
     vg: Vec<Result<integrals::ValueGradient, integrals::IntegralError>>,
     full: Vec<Result<integrals::TriangleIntegrals, integrals::IntegralError>>,
     twin: Vec<Result<integrals::TriangleIntegrals, integrals::IntegralError>>,
@@ -117,6 +118,7 @@ impl<K: Kernel> Sim<K> {
         let rotating = solids.iter().any(|s| s.velocity.rotating());
         let no_slip = self.forces.no_slip;
         let floor = 0.5 * self.dx;
+        let periodic = self.periodic;
         let wall = &mut self.wall;
         self.contacts
             .par_iter_mut()
@@ -146,26 +148,33 @@ impl<K: Kernel> Sim<K> {
                     let mut dmin = f64::INFINITY;
                     let mut dir = V2::zeros();
                     let mut near = 0;
-                    for (s, solid) in solids.iter().enumerate() {
-                        let mesh = &solid.mesh;
-                        for &t in solid.grid.near(xi) {
-                            if !mesh.bbox_within(t as usize, xi, h) {
-                                continue;
+                    // (Across a periodic seam the particle's image sees the walls there: the
+                    // integrals are taken at the image, the closest point kept in the
+                    // particle's own frame.)
+                    for (k, shift) in periodic.images(xi, h).iter().enumerate() {
+                        let xs = if k == 0 { xi } else { xi + shift };
+                        for (s, solid) in solids.iter().enumerate() {
+                            let mesh = &solid.mesh;
+                            for &t in solid.grid.near(xs) {
+                                if !mesh.bbox_within(t as usize, xs, h) {
+                                    continue;
+                                }
+                                let corners = &mesh.corners[t as usize];
+                                let q = geometry::closest_on_triangle(xs, corners);
+                                let d = (q - xs).norm();
+                                if d >= h {
+                                    continue;
+                                }
+                                if d < dmin {
+                                    dmin = d;
+                                    dir = if d > 0.0 { (q - xs) / d } else { V2::zeros() };
+                                    near = s as u32;
+                                }
+                                let tri = Triangle::new(corners[0], corners[1], corners[2]);
+                                bc.pairs.push(integrals::Pair::new(tri, xs, h));
+                                let q = if k == 0 { q } else { q - shift };
+                                bc.contact.push((l as u32, s as u32, t, q, k as u32));
                             }
-                            let corners = &mesh.corners[t as usize];
-                            let q = geometry::closest_on_triangle(xi, corners);
-                            let d = (q - xi).norm();
-                            if d >= h {
-                                continue;
-                            }
-                            if d < dmin {
-                                dmin = d;
-                                dir = if d > 0.0 { (q - xi) / d } else { V2::zeros() };
-                                near = s as u32;
-                            }
-                            let tri = Triangle::new(corners[0], corners[1], corners[2]);
-                            bc.pairs.push(integrals::Pair::new(tri, xi, h));
-                            bc.contact.push((l as u32, s as u32, t, q));
                         }
                     }
                     *wd = dmin;
@@ -203,7 +212,7 @@ impl<K: Kernel> Sim<K> {
                         V2::zeros()
                     };
                     while c < bc.contact.len() && bc.contact[c].0 as usize == l {
-                        let (_, s, t, q) = bc.contact[c];
+                        let (_, s, t, q, image) = bc.contact[c];
                         // Errors only come from non-finite input, which the step checks
                         // catch; such a triangle contributes nothing.
                         let r = if barycentric {
@@ -250,7 +259,17 @@ impl<K: Kernel> Sim<K> {
                                     vk,
                                     corners,
                                     |p| surface.at(p),
-                                    xi,
+                                    // (At the image that saw the triangle.)
+                                    match image {
+                                        0 => xi,
+                                        k => {
+                                            xi + periodic
+                                                .images(xi, h)
+                                                .iter()
+                                                .nth(k as usize)
+                                                .unwrap_or_default()
+                                        }
+                                    },
                                     dist,
                                     dir,
                                     vws,

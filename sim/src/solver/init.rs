@@ -70,6 +70,7 @@ impl<K: Kernel> Sim<K> {
         let inv_h = 1.0 / self.h;
         // The particles do not move here: the neighbour lists and the kernel values stay.
         let x = &self.fluid.x;
+        let periodic = self.periodic;
         let w: Vec<Vec<f64>> = self
             .nb
             .par_iter()
@@ -78,9 +79,9 @@ impl<K: Kernel> Sim<K> {
                 (0..blk.off.len() - 1)
                     .flat_map(|l| {
                         let xi = x[b * BLOCK + l];
-                        blk.j[blk.range(l)]
-                            .iter()
-                            .map(move |&j| kernel_w::<K>((xi - x[j as usize]).norm(), inv_h))
+                        blk.j[blk.range(l)].iter().map(move |&j| {
+                            kernel_w::<K>(periodic.wrap(xi - x[j as usize]).norm(), inv_h)
+                        })
                     })
                     .collect()
             })

@@ -82,13 +82,16 @@ impl<K: Kernel> Sim<K> {
         let h2 = self.h * self.h;
         let f = &self.fluid;
         samples.clear();
-        for range in self.grid.rows(xb) {
-            for j in range {
-                let d = f.x[j] - xb;
-                let r2 = d.norm_squared();
-                if r2 < h2 {
-                    let w = kernel_w::<K>(r2.sqrt(), inv_h) * f.mass[j] / f.rho[j];
-                    samples.push((j as u32, d, w));
+        for (k, shift) in self.periodic.images(xb, self.h).iter().enumerate() {
+            let xs = if k == 0 { xb } else { xb + shift };
+            for range in self.grid.rows(xs) {
+                for j in range {
+                    let d = f.x[j] - xs;
+                    let r2 = d.norm_squared();
+                    if r2 < h2 {
+                        let w = kernel_w::<K>(r2.sqrt(), inv_h) * f.mass[j] / f.rho[j];
+                        samples.push((j as u32, d, w));
+                    }
                 }
             }
         }

@@ -174,12 +174,15 @@ pub struct Sim<K: Kernel> {
     pub forces: Forces,
     /// The density and divergence solvers' settings and state.
     pub pressure: PressureSolver,
-    /// Velocity scale used to detect a CFL collapse: `√(2 g H)`, or the walls' surface speed.
+    /// Velocity scale used to detect a CFL collapse: `√(2 g H)` (gravity and any body force),
+    /// or the walls' surface speed.
     pub v_ref: f64,
     /// The largest surface speed of the walls ([`Solid::surface_speed`]).
     pub wall_speed: f64,
     /// Velocities are damped for `t < settle_time` (see [`Scene::settle_time`]).
     settle_time: f64,
+    /// The domain's periodic axes (none: every difference of positions as it is).
+    pub periodic: crate::periodic::Periodic,
 
     grid: ParticleGrid,
     nb: Vec<NbBlock>,
@@ -214,7 +217,11 @@ impl<K: Kernel> Sim<K> {
         let (lo, hi) = (scene.domain_min, scene.domain_max);
         let cells = Cells::new(lo, hi, h);
         let solids = Solid::from_scene(scene, cells, h);
-        let g = scene.gravity.norm();
+        // (A body force accelerates the fluid like gravity: its velocity scale too.)
+        let g = scene
+            .gravity
+            .norm()
+            .max((scene.gravity + scene.body_force).norm());
         let (plo, phi) = geometry::bbox(&scene.particles);
         let height = (phi.y - plo.y).max(phi.x - plo.x).max(dx);
         let wall_speed = solids.iter().map(Solid::surface_speed).fold(0.0, f64::max);
@@ -241,6 +248,7 @@ impl<K: Kernel> Sim<K> {
             v_ref,
             wall_speed,
             settle_time: scene.settle_time,
+            periodic: scene.periodicity(),
             grid: ParticleGrid::new(Cells::new(lo, hi, h / ParticleGrid::REACH as f64)),
             nb: vec![NbBlock::default(); n.div_ceil(BLOCK)],
             contacts: vec![ContactBlock::default(); n.div_ceil(BLOCK)],
@@ -377,6 +385,13 @@ impl<K: Kernel> Sim<K> {
             .for_each(|(x, v)| *x += v * dt);
         let penetrations = self.resolve_penetrations();
         self.penetrations += penetrations;
+        if self.periodic.any() {
+            let periodic = self.periodic;
+            self.fluid
+                .x
+                .par_iter_mut()
+                .for_each(|x| *x = periodic.wrap_point(*x));
+        }
         let t2 = std::time::Instant::now();
         self.rebuild();
         let t3 = std::time::Instant::now();

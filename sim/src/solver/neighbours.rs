@@ -40,6 +40,7 @@ impl<K: Kernel> Sim<K> {
         let x = &fluid.x;
         let grid = &self.grid;
         let gb_all = &self.wall.gb;
+        let periodic = self.periodic;
         let m0b_all = &self.wall.m0b;
         self.nb
             .par_iter_mut()
@@ -60,27 +61,31 @@ impl<K: Kernel> Sim<K> {
                     let mut wsum = mi * w0;
                     let mut gsum = V2::zeros();
                     let mut g2 = 0.0;
-                    for range in grid.rows(xi) {
-                        for j in range {
-                            let d = xi - x[j];
-                            let r2 = d.norm_squared();
-                            if r2 >= h2 || j == i {
-                                continue;
+                    // (The particle's images across a periodic seam: the first is itself.)
+                    for (k, shift) in periodic.images(xi, h).iter().enumerate() {
+                        let xs = if k == 0 { xi } else { xi + shift };
+                        for range in grid.rows(xs) {
+                            for j in range {
+                                let d = xs - x[j];
+                                let r2 = d.norm_squared();
+                                if r2 >= h2 || j == i {
+                                    continue;
+                                }
+                                let r = r2.sqrt();
+                                let q = r * inv_h;
+                                let mj = mass[j];
+                                wsum += mj * K::w(q) * inv_h * inv_h;
+                                let grad = if r > 0.0 {
+                                    d * (K::dw(q) * inv_h * inv_h * inv_h / r)
+                                } else {
+                                    V2::zeros()
+                                };
+                                let mg = grad * mj;
+                                gsum += mg;
+                                g2 += mj * grad.norm_squared();
+                                nb.j.push(j as u32);
+                                nb.mg.push(mg);
                             }
-                            let r = r2.sqrt();
-                            let q = r * inv_h;
-                            let mj = mass[j];
-                            wsum += mj * K::w(q) * inv_h * inv_h;
-                            let grad = if r > 0.0 {
-                                d * (K::dw(q) * inv_h * inv_h * inv_h / r)
-                            } else {
-                                V2::zeros()
-                            };
-                            let mg = grad * mj;
-                            gsum += mg;
-                            g2 += mj * grad.norm_squared();
-                            nb.j.push(j as u32);
-                            nb.mg.push(mg);
                         }
                     }
                     count[l] = nb.j.len() as u32 - nb.off[l];

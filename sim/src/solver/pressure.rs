@@ -290,6 +290,7 @@ impl<K: Kernel> Sim<K> {
         let inv_h = 1.0 / self.h;
         let f = &mut self.fluid;
         let (x, mass, rho, kappa, nb) = (&f.x, &f.mass, &f.rho, &f.kappa, &self.nb);
+        let periodic = self.periodic;
         let w0 = K::w(0.0);
         self.scratch
             .kappa_prev
@@ -303,7 +304,7 @@ impl<K: Kernel> Sim<K> {
                     let (mut num, mut den) = (vi * w0 * kappa[i], vi * w0);
                     for &j in &blk.j[blk.range(l)] {
                         let j = j as usize;
-                        let w = K::w((x[i] - x[j]).norm() * inv_h) * mass[j] / rho[j];
+                        let w = K::w(periodic.wrap(x[i] - x[j]).norm() * inv_h) * mass[j] / rho[j];
                         num += w * kappa[j];
                         den += w;
                     }

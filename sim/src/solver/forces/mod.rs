@@ -27,6 +27,8 @@ const LAPLACE: f64 = 8.0;
 pub struct Gravity {
     /// The acceleration.
     pub g: V2,
+    /// A body force (acceleration) added to it in the momentum equation only.
+    pub body: V2,
 }
 
 /// The non-pressure forces of a scene.
@@ -59,7 +61,10 @@ impl Forces {
             _ => None,
         };
         Forces {
-            gravity: Gravity { g: scene.gravity },
+            gravity: Gravity {
+                g: scene.gravity,
+                body: scene.body_force,
+            },
             viscosity: Viscosity {
                 nu: if no_slip.is_some() {
                     0.0
@@ -90,6 +95,7 @@ impl<K: Kernel> Sim<K> {
         let f = &self.fluid;
         let (x, v, rho, mass) = (&f.x, &f.v, &f.rho, &f.mass);
         let contacts = &self.contacts;
+        let periodic = &self.periodic;
         let (wall, solids) = (&self.wall, &self.solids);
         let (gb, wd) = (&wall.gb, &wall.dist);
         let rho0 = self.rho0;
@@ -104,15 +110,18 @@ impl<K: Kernel> Sim<K> {
                 for (l, a) in acc.iter_mut().enumerate() {
                     let i = b * BLOCK + l;
                     let mut ai = gravity.g;
+                    if gravity.body != V2::zeros() {
+                        ai += gravity.body;
+                    }
                     if viscosity.active() {
-                        ai += viscosity.accel(i, blk.range(l), blk, x, v, rho, h2);
+                        ai += viscosity.accel(i, blk.range(l), blk, x, v, rho, h2, periodic);
                     }
                     if wall_friction.active() && wd[i].is_finite() {
                         let slip = v[i] - wall.velocity_at(solids, i, x[i]);
                         wall_friction.add(&mut ai, slip, gb[i] / rho0, wd[i], h2, dt);
                     }
                     if let Some(ns) = &no_slip {
-                        ai += ns.fluid_accel(i, blk.range(l), blk, x, v, rho, mass, h);
+                        ai += ns.fluid_accel(i, blk.range(l), blk, x, v, rho, mass, h, periodic);
                         let (kappa, sum) = bc.visc_sums[l];
                         if kappa != 0.0 {
                             ai += ns.wall_accel(kappa, sum, v[i], h, dt);

@@ -76,11 +76,12 @@ impl NoSlip {
         rho: &[f64],
         mass: &[f64],
         h: f64,
+        periodic: &crate::periodic::Periodic,
     ) -> V2 {
         let mut s = V2::zeros();
         for k in range {
             let j = blk.j[k] as usize;
-            let r = (x[i] - x[j]).norm();
+            let r = periodic.wrap(x[i] - x[j]).norm();
             let f = self.lap.weight(r, h);
             s += (v[j] - v[i]) * (2.0 * mass[j] / (rho[i] + rho[j]) * f);
         }

@@ -31,11 +31,12 @@ impl Viscosity {
         v: &[V2],
         rho: &[f64],
         h2: f64,
+        periodic: &crate::periodic::Periodic,
     ) -> V2 {
         let mut s = V2::zeros();
         for k in range {
             let j = blk.j[k] as usize;
-            let xij = x[i] - x[j];
+            let xij = periodic.wrap(x[i] - x[j]);
             let vij = v[i] - v[j];
             s += blk.mg[k] * (vij.dot(&xij) / (rho[j] * (xij.norm_squared() + 0.01 * h2)));
         }
