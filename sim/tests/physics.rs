@@ -591,3 +591,52 @@ fn a_periodic_channel_has_no_seam() {
         }
     }
 }
+
+/// Start-up Couette and Poiseuille flow at quick resolution (10 × 20 particles) against the
+/// series solutions of Morris, Fox & Zhu (1997, eqs. 21–22), `sim::analytic_flows`: the RMS
+/// deviation of the probe's `u(y)` over the channel's interior, relative to the steady speed
+/// scale (the plate's `U`; the centre's `f L²/8ν`), at `t ν/L² = 0.05, 0.1, 0.2, 0.5` and at
+/// the end (steady). Measured at this resolution: Couette 1.2, 1.0, 0.8, 0.6, 0.6 %;
+/// Poiseuille 1.0, 1.6, 2.5, 3.4, 3.5 % (the plates' drag is about 4 % weak at this
+/// resolution, so the steady flow runs fast). Full resolution: `scenes/couette.toml`,
+/// `scenes/poiseuille.toml`.
+#[test]
+fn channel_flows_follow_their_series_solutions() {
+    for (name, bars) in [
+        ("couette", [0.02, 0.02, 0.015, 0.01, 0.01]),
+        ("poiseuille", [0.02, 0.025, 0.035, 0.045, 0.045]),
+    ] {
+        let run = quick(name, None);
+        assert_eq!(run.summary.status, "ok");
+        assert_eq!(run.summary.penetrations, 0);
+        let r = &run.scene.reference;
+        let (l, f, u_wall, nu) = (r["l"], r["f"], r["u_wall"], r["nu"]);
+        let (series, scale): (Box<dyn Fn(f64, f64) -> f64>, f64) = if r["kind"] == 0.0 {
+            (
+                Box::new(move |y, t| sim::analytic_flows::poiseuille_u(y, t, 0.0, l, f, nu)),
+                f * l * l / (8.0 * nu),
+            )
+        } else {
+            (
+                Box::new(move |y, t| sim::analytic_flows::couette_u(y, t, 0.0, l, u_wall, nu)),
+                u_wall,
+            )
+        };
+        let end = run.probes.iter().map(|p| p.0).fold(0.0, f64::max);
+        let times = [0.05, 0.1, 0.2, 0.5].map(|s| s * l * l / nu);
+        for (t, bar) in times.iter().chain([end].iter()).zip(bars) {
+            let dev: Vec<f64> = run
+                .probes
+                .iter()
+                .filter(|p| (p.0 - t).abs() < 1e-9 && p.1 == "profile" && p.3 > 0.0 && p.3 < l)
+                .filter_map(|p| p.4.map(|(u, _)| u - series(p.3, *t)))
+                .collect();
+            assert!(dev.len() >= 15, "{name} at {t}: {} samples", dev.len());
+            let rms = (dev.iter().map(|d| d * d).sum::<f64>() / dev.len() as f64).sqrt() / scale;
+            assert!(
+                rms <= bar,
+                "{name} at t = {t}: RMS {rms} of the speed scale (bar {bar})"
+            );
+        }
+    }
+}
