@@ -222,6 +222,14 @@ proptest! {
         ];
         let area2 = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
         prop_assume!(area2.abs() > 0.05);
+        // (The polar reference resolves the angle in fixed pieces: a particle within a few
+        // hundredths of h of an edge's line makes the ray's exit distance change over a tiny
+        // angle, which it would miss. Such cases are the fixtures' business.)
+        for (p, q) in [(a, b), (b, c), (c, a)] {
+            let d = [q[0] - p[0], q[1] - p[1]];
+            let dist = (p[0] * d[1] - p[1] * d[0]).abs() / (d[0] * d[0] + d[1] * d[1]).sqrt();
+            prop_assume!(dist > 0.03);
+        }
         for (k, lap) in twins() {
             let dw = w_prime(k);
             let want = polar(dw, tri, x, h);
