@@ -35,16 +35,7 @@ impl WallSums {
     /// Zero without a wall, or where that wall is at rest.
     #[inline]
     pub fn velocity_at(&self, solids: &[super::Solid], i: usize, xi: P2) -> V2 {
-        let d = self.dist[i];
-        if !d.is_finite() {
-            return V2::zeros();
-        }
-        let surface = &solids[self.solid[i] as usize].velocity;
-        if surface.moving() {
-            surface.at(xi + self.dir[i] * d)
-        } else {
-            V2::zeros()
-        }
+        closest_velocity(solids, self.solid[i], xi, self.dist[i], self.dir[i])
     }
 
     /// No wall near any of `n` particles.
@@ -57,6 +48,22 @@ impl WallSums {
             solid: vec![0; n],
             vb: vec![0.0; n],
         }
+    }
+}
+
+/// The surface velocity of the solid `solid` at the closest wall point `xi + dist·dir` of a
+/// particle at `xi` ([`WallSums::velocity_at`]): zero without a wall (`dist` infinite) or
+/// where that wall is at rest.
+#[inline]
+fn closest_velocity(solids: &[super::Solid], solid: u32, xi: P2, dist: f64, dir: V2) -> V2 {
+    if !dist.is_finite() {
+        return V2::zeros();
+    }
+    let surface = &solids[solid as usize].velocity;
+    if surface.moving() {
+        surface.at(xi + dir * dist)
+    } else {
+        V2::zeros()
     }
 }
 
@@ -87,10 +94,11 @@ pub(super) struct ContactBlock {
     pub visc_sums: Vec<(f64, V2)>,
     /// Scratch of `boundary_contacts`: the block's (particle, triangle) pairs within `h`, in
     /// order, with each one's particle (index in the block), solid, triangle, closest point (in
-    /// the particle's frame) and the periodic image that saw it (0: the particle itself),
+    /// the particle's frame) and the shift to the periodic image that saw it (zero: the
+    /// particle itself),
     /// and the batch entry points' results.
     pairs: Vec<integrals::Pair>,
-    contact: Vec<(u32, u32, u32, P2, u32)>,
+    contact: Vec<(u32, u32, u32, P2, V2)>,
     vg: Vec<Result<integrals::ValueGradient, integrals::IntegralError>>,
     full: Vec<Result<integrals::TriangleIntegrals, integrals::IntegralError>>,
     twin: Vec<Result<integrals::TriangleIntegrals, integrals::IntegralError>>,
@@ -173,7 +181,7 @@ impl<K: Kernel> Sim<K> {
                                 let tri = Triangle::new(corners[0], corners[1], corners[2]);
                                 bc.pairs.push(integrals::Pair::new(tri, xs, h));
                                 let q = if k == 0 { q } else { q - shift };
-                                bc.contact.push((l as u32, s as u32, t, q, k as u32));
+                                bc.contact.push((l as u32, s as u32, t, q, shift));
                             }
                         }
                     }
@@ -205,14 +213,13 @@ impl<K: Kernel> Sim<K> {
                     let mut visc = (0.0, V2::zeros());
                     // The particle's closest wall point, and the wall's velocity there.
                     let (xi, dist, dir) = (x[start + l], wd[l], wdir[l]);
-                    let vws = if no_slip.is_some() && dist.is_finite() {
-                        let surface = &solids[wsolid[l] as usize].velocity;
-                        surface.at(xi + dir * dist)
+                    let vws = if no_slip.is_some() {
+                        closest_velocity(solids, wsolid[l], xi, dist, dir)
                     } else {
                         V2::zeros()
                     };
                     while c < bc.contact.len() && bc.contact[c].0 as usize == l {
-                        let (_, s, t, q, image) = bc.contact[c];
+                        let (_, s, t, q, shift) = bc.contact[c];
                         // Errors only come from non-finite input, which the step checks
                         // catch; such a triangle contributes nothing.
                         let r = if barycentric {
@@ -260,16 +267,7 @@ impl<K: Kernel> Sim<K> {
                                     corners,
                                     |p| surface.at(p),
                                     // (At the image that saw the triangle.)
-                                    match image {
-                                        0 => xi,
-                                        k => {
-                                            xi + periodic
-                                                .images(xi, h)
-                                                .iter()
-                                                .nth(k as usize)
-                                                .unwrap_or_default()
-                                        }
-                                    },
+                                    xi + shift,
                                     dist,
                                     dir,
                                     vws,

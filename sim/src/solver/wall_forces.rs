@@ -133,7 +133,6 @@ impl<K: Kernel> Sim<K> {
             return vec![(V2::zeros(), 0.0); n];
         };
         let h = self.h;
-        let c = ns.wall_factor(h);
         let f = &self.fluid;
         let refs: Vec<_> = self.solids.iter().map(|s| s.reference).collect();
         self.contacts
@@ -147,7 +146,7 @@ impl<K: Kernel> Sim<K> {
                     if kappa == 0.0 {
                         continue;
                     }
-                    let implicit = c / (1.0 + dt * c * kappa);
+                    let implicit = ns.implicit_factor(kappa, h, dt);
                     for k in bc.range(l) {
                         let (kc, ac) = bc.visc[k];
                         let a = (ac - f.v[i] * kc) * implicit;

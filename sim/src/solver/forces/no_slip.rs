@@ -117,12 +117,20 @@ impl NoSlip {
         (kappa, a)
     }
 
+    /// `c/(1 + Δt c κ)` (`c = 2νS/h²`) for a particle whose wall sums total `κ`: the factor
+    /// of the implicit step on its wall sums, in the step and in the walls' loads (each
+    /// contact's `(κ, A)` share of the particle's acceleration).
+    #[inline]
+    pub fn implicit_factor(&self, kappa: f64, h: f64, dt: f64) -> f64 {
+        let c = self.wall_factor(h);
+        c / (1.0 + dt * c * kappa)
+    }
+
     /// The wall part of the acceleration, implicit in the particle's velocity `v` over the
     /// step `dt`: `c (A − κ v)/(1 + Δt c κ)` for the particle's total sums `(κ, A)`.
     #[inline]
     pub fn wall_accel(&self, kappa: f64, a: V2, v: V2, h: f64, dt: f64) -> V2 {
-        let c = self.wall_factor(h);
-        (a - v * kappa) * (c / (1.0 + dt * c * kappa))
+        (a - v * kappa) * self.implicit_factor(kappa, h, dt)
     }
 }
 
