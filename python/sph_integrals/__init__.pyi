@@ -1,0 +1,72 @@
+"""Type stubs of sph_integrals (the Rust extension sph_integrals._sph_integrals)."""
+
+from typing import Literal, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+Precision = Literal["exact", "fast"]
+#: Anything numpy.asarray reads as an array whose dtype casts to float64 safely (bool,
+#: integers, float16/32/64); float64 arrays are read as they are, any strides.
+FloatArray = npt.ArrayLike
+#: An integer array (any integer dtype) of indices.
+IndexArray = npt.ArrayLike
+#: A scalar, or one value per row (shape (N,)).
+Support = Union[float, npt.ArrayLike]
+F64 = npt.NDArray[np.float64]
+
+class Kernel:
+    """An SPH kernel: a built-in compact kernel by name, or the Gaussian.
+
+    Every method raises ValueError on invalid input (shapes, dtypes, non-finite coordinates,
+    h <= 0, indices out of range, a result beyond the float64 range), naming the row.
+    """
+
+    def __init__(self, name: str) -> None:
+        """A kernel by name: one of Kernel.names(), or "gaussian:C" with C > 0."""
+    @staticmethod
+    def gaussian(c: float) -> "Kernel":
+        """The Gaussian W = c²/(πh²) exp(−c²|x − x'|²/h²), c finite and > 0."""
+    @staticmethod
+    def names() -> list[str]:
+        """The built-in compact kernels' names."""
+    @property
+    def name(self) -> str:
+        """The name Kernel(name) takes back ("wendland4", "gaussian:2.5")."""
+    def __eq__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
+    def value(self, tris: FloatArray, x: FloatArray, h: Support, *, precision: Precision = "exact") -> F64:
+        """M0 = ∫_T W: tris (N, 3, 2), x (N, 2), h scalar or (N,) -> (N,)."""
+    def value_and_gradient(
+        self, tris: FloatArray, x: FloatArray, h: Support, *, precision: Precision = "exact"
+    ) -> Tuple[F64, F64]:
+        """(M0 (N,), G0 (N, 2)): M0 = ∫_T W, G0 = ∫_T ∇ₓW (units 1/h)."""
+    def integrate(
+        self, tris: FloatArray, x: FloatArray, h: Support, *, precision: Precision = "exact"
+    ) -> Tuple[F64, F64, F64, F64]:
+        """(V (N, 3), G (N, 3, 2), M0 (N,), G0 (N, 2)): Vᵢ = ∫_T λᵢ W, Gᵢ = ∫_T λᵢ ∇ₓW."""
+    def mesh_value(
+        self, vertices: FloatArray, triangles: IndexArray, x: FloatArray, h: float, *, precision: Precision = "exact"
+    ) -> F64:
+        """value() of one particle x (2,) against every triangle of a mesh -> (T,)."""
+    def mesh_value_and_gradient(
+        self, vertices: FloatArray, triangles: IndexArray, x: FloatArray, h: float, *, precision: Precision = "exact"
+    ) -> Tuple[F64, F64]:
+        """value_and_gradient() of one particle against every triangle: ((T,), (T, 2))."""
+    def mesh_integrate(
+        self, vertices: FloatArray, triangles: IndexArray, x: FloatArray, h: float, *, precision: Precision = "exact"
+    ) -> Tuple[F64, F64, F64, F64]:
+        """integrate() of one particle against every triangle: ((T, 3), (T, 3, 2), (T,), (T, 2))."""
+    def region_value_and_gradient(
+        self,
+        vertices: FloatArray,
+        triangles: IndexArray,
+        x: FloatArray,
+        h: float,
+        *,
+        which: Optional[IndexArray] = None,
+        precision: Precision = "exact",
+    ) -> Tuple[float, F64]:
+        """(Σ_T M0, Σ_T G0 (2,)) over the triangles `which` (default all) as one region."""
