@@ -197,7 +197,18 @@ struct Writer<'a> {
     forces: std::io::BufWriter<fs::File>,
     loads: Vec<(crate::geometry::V2, f64)>,
     load_time: f64,
+    /// With moving solids: `bodies.csv`, the walls as one mesh with each triangle's solid (to
+    /// draw and write them where they are), and the boundary's VTK frames.
+    bodies: Option<std::io::BufWriter<fs::File>>,
+    mesh: BoundaryMesh,
+    boundary_pvd: Vec<(f64, String)>,
 }
+
+/// The columns of `bodies.csv` (scenes with moving solids): per moving solid at every output
+/// time, where its reference point is, its angle (radians, counter-clockwise, from the
+/// declared geometry), that point's velocity and the solid's rotation rate, and the fluid's
+/// force and torque on it (as in `wall_forces.csv`).
+pub const BODIES_HEADER: &str = "t,body,x,y,angle,vx,vy,omega,fx,fy,torque";
 
 /// The columns of `wall_forces.csv`: per solid at every output time, the force and the torque
 /// (about the solid's `reference`) that the fluid exerted on it, averaged over the output
@@ -247,10 +258,50 @@ impl Writer<'_> {
                 &path,
                 writeln!(self.forces, "{},{name},{},{},{t}", sim.time, f.x, f.y),
             )?;
+            if let (Some(file), true) = (&mut self.bodies, s.moves()) {
+                let (x, v) = (s.reference, s.velocity.at(s.reference));
+                let bpath = out.join("bodies.csv");
+                io(
+                    &bpath,
+                    writeln!(
+                        file,
+                        "{},{name},{},{},{},{},{},{},{},{},{t}",
+                        sim.time, x.x, x.y, s.pose.angle, v.x, v.y, s.velocity.omega, f.x, f.y
+                    ),
+                )?;
+            }
             *l = Default::default();
         }
         self.load_time = 0.0;
         io(&path, self.forces.flush())?;
+        if let Some(file) = &mut self.bodies {
+            io(&out.join("bodies.csv"), file.flush())?;
+            // The walls where they are now.
+            let world: Vec<_> = (0..self.mesh.tris.len())
+                .map(|t| {
+                    let s = &sim.solids[self.scene.triangles[t].solid];
+                    self.mesh.corners[t].map(|p| s.to_world(p))
+                })
+                .collect();
+            if self.opts.vtk {
+                let mut vertices = self.mesh.vertices.clone();
+                for (t, tri) in self.mesh.tris.iter().enumerate() {
+                    for k in 0..3 {
+                        vertices[tri[k] as usize] = world[t][k];
+                    }
+                }
+                let name = format!("boundary_{:05}.vtp", self.frame_no);
+                let path = out.join(&name);
+                io(
+                    &path,
+                    output::write_vtp(&path, &vertices, Some(&self.mesh.tris), &[]),
+                )?;
+                self.boundary_pvd.push((sim.time, name));
+                let path = out.join("boundary.pvd");
+                io(&path, output::write_pvd(&path, &self.boundary_pvd))?;
+            }
+            self.tris = world;
+        }
         let pressure = sim.pressure();
         if self.opts.vtk {
             let name = format!("particles_{:05}.vtp", self.frame_no);
@@ -360,18 +411,30 @@ fn run_with<K: Kernel>(
     let forces_path = out.join("wall_forces.csv");
     let mut forces = std::io::BufWriter::new(io(&forces_path, fs::File::create(&forces_path))?);
     io(&forces_path, writeln!(forces, "{WALL_FORCES_HEADER}"))?;
+    let bodies = if sim.solids.iter().any(|s| s.moves()) {
+        let path = out.join("bodies.csv");
+        let mut file = std::io::BufWriter::new(io(&path, fs::File::create(&path))?);
+        io(&path, writeln!(file, "{BODIES_HEADER}"))?;
+        Some(file)
+    } else {
+        None
+    };
+    let tris = mesh.corners.clone();
     let mut w = Writer {
         scene,
         opts,
         probes,
         forces,
+        bodies,
+        mesh,
+        boundary_pvd: Vec::new(),
         loads: vec![Default::default(); sim.solids.len()],
         load_time: 0.0,
         csv,
         pvd: Vec::new(),
         preview: None,
         frame_no: 0,
-        tris: mesh.corners.clone(),
+        tris,
         colour_scale,
     };
     let bar = if opts.progress {
@@ -494,7 +557,7 @@ fn run_with<K: Kernel>(
         boundary_model: scene.model.name().to_string(),
         spacing: scene.spacing,
         h: scene.h(),
-        triangles: mesh.tris.len(),
+        triangles: w.mesh.tris.len(),
         particles: sim.len(),
         steps: sim.steps,
         sim_time: sim.time,

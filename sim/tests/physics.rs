@@ -34,6 +34,9 @@ struct Run {
     wall_forces: Vec<(f64, String, f64, f64, f64)>,
     /// `probes.csv` (when the scene has probes).
     probes: Vec<ProbeRow>,
+    /// `bodies.csv` (when the scene has moving solids): its header, then each row's columns
+    /// `t, x, y, angle, vx, vy, omega, fx, fy, torque` (the body's name left out).
+    bodies: Vec<(String, [f64; 10])>,
 }
 
 /// A row of `probes.csv`: `(t, probe, x, y, (u, v))`, no velocity where no fluid is near.
@@ -78,6 +81,21 @@ fn run_once(name: &str, ov: &Overrides) -> Run {
                 .collect()
         })
         .unwrap_or_default();
+    let bodies = std::fs::read_to_string(dir.join("bodies.csv"))
+        .map(|text| {
+            let mut lines = text.lines();
+            assert_eq!(lines.next(), Some(sim::run::BODIES_HEADER));
+            lines
+                .map(|l| {
+                    let c: Vec<&str> = l.split(',').collect();
+                    assert_eq!(c.len(), 11, "{l}");
+                    let num = |k: usize| c[k].parse::<f64>().unwrap();
+                    let cols = [0, 2, 3, 4, 5, 6, 7, 8, 9, 10].map(num);
+                    (c[1].to_string(), cols)
+                })
+                .collect()
+        })
+        .unwrap_or_default();
     let _ = std::fs::remove_dir_all(&dir);
     Run {
         summary,
@@ -86,6 +104,7 @@ fn run_once(name: &str, ov: &Overrides) -> Run {
         diagnostics,
         wall_forces,
         probes,
+        bodies,
     }
 }
 
@@ -639,4 +658,80 @@ fn channel_flows_follow_their_series_solutions() {
             );
         }
     }
+}
+
+/// Archimedes' principle at quick resolution (`scenes/archimedes.toml`: a cylinder held fixed
+/// under still water): once settled, the vertical force the water exerts on the cylinder is
+/// the weight of the water it displaces, `ρ₀ g π R²` per unit depth, and the horizontal one
+/// vanishes. Measured: +0.27 % at this resolution (R = 8 spacings), +0.14 % at full resolution
+/// (20 spacings). The `[reference]` table agrees with the scene's physics and geometry.
+#[test]
+fn a_submerged_cylinder_feels_the_weight_of_the_water_it_displaces() {
+    let run = quick("archimedes", None);
+    assert_eq!(run.summary.status, "ok");
+    assert_eq!(run.summary.penetrations, 0);
+    let (scene, r) = (&run.scene, &run.scene.reference);
+    assert_eq!(r["rho"], scene.rest_density);
+    assert_eq!(r["g"], scene.gravity.norm());
+    let cyl = scene
+        .solids
+        .iter()
+        .position(|s| s.name == "cylinder")
+        .unwrap();
+    let radii: Vec<f64> = scene
+        .triangles
+        .iter()
+        .filter(|t| t.solid == cyl)
+        .flat_map(|t| t.vertices)
+        .map(|p| (p - scene.solids[cyl].reference).norm())
+        .collect();
+    let rmax = radii.iter().cloned().fold(0.0, f64::max);
+    assert!((rmax - r["R"]).abs() < 1e-9, "{rmax} vs R = {}", r["R"]);
+    let settled: Vec<_> = run
+        .wall_forces
+        .iter()
+        .filter(|f| f.1 == "cylinder" && f.0 >= scene.statistics_from)
+        .collect();
+    assert!(settled.len() >= 5, "{} outputs", settled.len());
+    let mean = |k: fn(&&(f64, String, f64, f64, f64)) -> f64| {
+        settled.iter().map(k).sum::<f64>() / settled.len() as f64
+    };
+    let (fx, fy) = (mean(|f| f.2), mean(|f| f.3));
+    let want = r["rho"] * r["g"] * std::f64::consts::PI * r["R"] * r["R"];
+    assert!(
+        (fy / want - 1.0).abs() < 0.01,
+        "F_y = {fy}, rho g pi R^2 = {want}"
+    );
+    assert!(fx.abs() < 0.005 * want, "F_x = {fx}");
+}
+
+/// A prescribed rotation (`scenes/stirrer.toml`, a paddle turning under water): the run keeps
+/// every particle out of the paddle and the tank, `bodies.csv` follows the motion (the angle
+/// `Ω t`, the centre in place, the rotation rate), and the water resists the paddle (its mean
+/// torque on it opposes the rotation).
+#[test]
+fn a_turning_paddle_keeps_the_water_out_and_feels_its_drag() {
+    let run = quick("stirrer", None);
+    assert_eq!(run.summary.status, "ok");
+    assert_eq!(run.summary.penetrations, 0);
+    let m = run.scene.solids[1].motion.expect("the paddle moves");
+    assert!(run.bodies.len() >= 20);
+    for (name, c) in &run.bodies {
+        assert_eq!(name, "paddle");
+        let t = c[0];
+        assert!(
+            (c[3] - m.angular_velocity * t).abs() < 1e-12,
+            "angle at {t}"
+        );
+        assert!((c[1] - 0.15).abs() < 1e-15 && (c[2] - 0.14).abs() < 1e-15);
+        assert_eq!(c[6], m.angular_velocity);
+    }
+    let later: Vec<f64> = run
+        .bodies
+        .iter()
+        .filter(|b| b.1[0] > 0.1)
+        .map(|b| b.1[9])
+        .collect();
+    let torque = later.iter().sum::<f64>() / later.len() as f64;
+    assert!(torque < 0.0, "mean torque {torque}");
 }

@@ -375,3 +375,73 @@ fn periodic_axes_are_checked() {
     let e = parse(&coarse).unwrap_err();
     assert!(e.message.contains("less than 3 support radii"), "{e}");
 }
+
+/// `[boundaries.motion]`: a prescribed rigid motion, its keys read as given, and every
+/// inconsistent combination a clear error at the motion's table.
+#[test]
+fn a_solid_may_move_and_bad_motions_are_errors_at_their_table() {
+    let floor = "polygon = [[-0.1, -0.1], [1.1, -0.1], [1.1, 0.0], [-0.1, 0.0], [-0.1, -0.1]]";
+    let with =
+        |motion: &str| GOOD.replacen(floor, &format!("{floor}\n[boundaries.motion]\n{motion}"), 1);
+    let s = parse(&with(
+        "amplitude = [0.1, 0.0]\nangular_frequency = 2.0\nphase = [0.5, 0.0]\nangular_velocity = 1.5\ncentre = [0.5, -0.05]",
+    ))
+    .unwrap();
+    let m = s.solids[0].motion.expect("a motion");
+    assert_eq!(m.amplitude, sim::geometry::V2::new(0.1, 0.0));
+    assert_eq!((m.angular_frequency, m.angular_velocity), (2.0, 1.5));
+    assert_eq!(m.phase.x, 0.5);
+    assert_eq!(m.centre, sim::geometry::P2::new(0.5, -0.05));
+    assert!(parse(GOOD).unwrap().solids[0].motion.is_none());
+    let table_line = line_of(&with("velocity = [1.0, 0.0]"), "[boundaries.motion]");
+    for (motion, message) in [
+        ("", "no motion given"),
+        ("velocity = [0.0, 0.0]", "no motion given"),
+        ("amplitude = [0.1, 0.0]", "need `angular_frequency`"),
+        ("angular_velocity = 1.0", "needs the point it turns about"),
+        (
+            "angle_amplitude = 0.2\nangular_frequency = 1.0",
+            "needs the point it turns about",
+        ),
+    ] {
+        let e = parse(&with(motion)).expect_err(motion);
+        assert!(e.message.contains(message), "{motion}: {e}");
+        assert!(
+            e.message.contains("boundary `floor`: motion"),
+            "{motion}: {e}"
+        );
+        assert_eq!(e.location.map(|l| l.0), Some(table_line), "{motion}: {e}");
+    }
+    for (motion, message) in [
+        ("velocity = [nan, 0.0]", "motion.velocity must be finite"),
+        (
+            "amplitude = [0.1, 0.0]\nangular_frequency = -1.0",
+            "angular_frequency must be positive",
+        ),
+        (
+            "velocity = [1.0, 0.0]\nangular_frequency = 2.0",
+            "neither is given",
+        ),
+        (
+            "velocity = [1.0, 0.0]\ncentre = [0.0, 0.0]",
+            "centre of a rotation",
+        ),
+        ("velocity = [1.0, 0.0]\nspin = 2.0", "unknown field `spin`"),
+    ] {
+        let e = parse(&with(motion)).expect_err(motion);
+        assert!(e.message.contains(message), "{motion}: {e}");
+        assert!(e.location.is_some(), "{motion}: {e}");
+    }
+    // A surface velocity (a solid that stays put) and a motion together.
+    let src = with("velocity = [1.0, 0.0]").replacen(
+        "name = \"floor\"",
+        "name = \"floor\"\nvelocity = [0.5, 0.0]",
+        1,
+    );
+    let e = parse(&src).expect_err("both");
+    assert!(
+        e.message
+            .contains("cannot be given with `[boundaries.motion]`"),
+        "{e}"
+    );
+}

@@ -35,7 +35,7 @@ mod solver;
 pub use dam_break::DamBreak;
 pub use physics::{not_compact, scene_kernel, BoundaryModel, KernelChoice};
 pub use probes::Probe;
-pub use solids::{BoundaryTriangle, SolidSpec, SurfaceVelocity};
+pub use solids::{BoundaryTriangle, Motion, SolidSpec, SurfaceVelocity};
 pub use solver::SolverParams;
 
 /// The built-in scenes, by name, as shipped in `scenes/`.
@@ -54,6 +54,11 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../scenes/taylor-couette.toml"),
     ),
     ("couette", include_str!("../../../scenes/couette.toml")),
+    (
+        "archimedes",
+        include_str!("../../../scenes/archimedes.toml"),
+    ),
+    ("stirrer", include_str!("../../../scenes/stirrer.toml")),
     (
         "poiseuille",
         include_str!("../../../scenes/poiseuille.toml"),

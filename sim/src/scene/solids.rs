@@ -27,6 +27,125 @@ pub(super) struct BoundaryFile {
     pub angular_velocity: Option<Spanned<f64>>,
     /// The centre of that rotation (required with `angular_velocity`).
     pub centre: Option<Spanned<[f64; 2]>>,
+    /// A prescribed motion of the geometry (`[boundaries.motion]`).
+    pub motion: Option<Spanned<MotionFile>>,
+}
+
+/// `[boundaries.motion]`: the solid's geometry moves rigidly, as a function of time.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct MotionFile {
+    pub velocity: Option<Spanned<[f64; 2]>>,
+    pub amplitude: Option<Spanned<[f64; 2]>>,
+    pub angular_frequency: Option<Spanned<f64>>,
+    pub phase: Option<Spanned<[f64; 2]>>,
+    pub angular_velocity: Option<Spanned<f64>>,
+    pub angle_amplitude: Option<Spanned<f64>>,
+    pub angle_phase: Option<Spanned<f64>>,
+    pub centre: Option<Spanned<[f64; 2]>>,
+}
+
+/// A prescribed rigid motion of a solid's geometry (`[boundaries.motion]`): every point `x₀`
+/// of the solid as declared is at time `t` at
+/// ```text
+/// x(t) = R(θ(t)) (x₀ − c) + c + D(t)
+/// D(t) = V t + A ∘ (sin(ω t + φ) − sin φ)           (per axis: a piston, a shaker)
+/// θ(t) = Ω t + Θ (sin(ω t + φ_θ) − sin φ_θ)         (a stirrer; a flap about its hinge c)
+/// ```
+/// so that it starts where it is declared. Its velocity field is rigid:
+/// `v(x) = D'(t) + θ'(t) × (x − c − D(t))`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// `V`: a constant velocity.
+    pub velocity: V2,
+    /// `A`: the sinusoidal translation's amplitude per axis.
+    pub amplitude: V2,
+    /// `ω` (rad/s) of the sinusoidal translation and rotation.
+    pub angular_frequency: f64,
+    /// `φ` per axis.
+    pub phase: V2,
+    /// `Ω`: a constant rotation rate (rad/s, counter-clockwise).
+    pub angular_velocity: f64,
+    /// `Θ`: the sinusoidal rotation's amplitude (rad).
+    pub angle_amplitude: f64,
+    /// `φ_θ`.
+    pub angle_phase: f64,
+    /// `c`: the point the rotation turns about, as declared (it moves with `D`).
+    pub centre: P2,
+}
+
+impl Motion {
+    /// `D(t)`.
+    pub fn displacement(&self, t: f64) -> V2 {
+        let w = self.angular_frequency;
+        let wave = |a: f64, p: f64| {
+            if a == 0.0 {
+                0.0
+            } else {
+                a * ((w * t + p).sin() - p.sin())
+            }
+        };
+        self.velocity * t
+            + V2::new(
+                wave(self.amplitude.x, self.phase.x),
+                wave(self.amplitude.y, self.phase.y),
+            )
+    }
+
+    /// `D'(t)`.
+    pub fn translation_velocity(&self, t: f64) -> V2 {
+        let w = self.angular_frequency;
+        let wave = |a: f64, p: f64| {
+            if a == 0.0 {
+                0.0
+            } else {
+                a * w * (w * t + p).cos()
+            }
+        };
+        self.velocity
+            + V2::new(
+                wave(self.amplitude.x, self.phase.x),
+                wave(self.amplitude.y, self.phase.y),
+            )
+    }
+
+    /// `θ(t)`.
+    pub fn angle(&self, t: f64) -> f64 {
+        let a = self.angle_amplitude;
+        let wave = if a == 0.0 {
+            0.0
+        } else {
+            a * ((self.angular_frequency * t + self.angle_phase).sin() - self.angle_phase.sin())
+        };
+        self.angular_velocity * t + wave
+    }
+
+    /// `θ'(t)`.
+    pub fn angular_rate(&self, t: f64) -> f64 {
+        let a = self.angle_amplitude;
+        let wave = if a == 0.0 {
+            0.0
+        } else {
+            a * self.angular_frequency * (self.angular_frequency * t + self.angle_phase).cos()
+        };
+        self.angular_velocity + wave
+    }
+
+    /// The velocity field at time `t`, in the world frame: `D'(t) + θ'(t) × (x − c − D(t))`.
+    pub fn surface_velocity(&self, t: f64) -> SurfaceVelocity {
+        SurfaceVelocity {
+            v: self.translation_velocity(t),
+            omega: self.angular_rate(t),
+            centre: self.centre + self.displacement(t),
+        }
+    }
+
+    /// A bound on the speed of any point within `reach` of the centre, at any time.
+    pub fn max_speed(&self, reach: f64) -> f64 {
+        let w = self.angular_frequency.abs();
+        (self.velocity.norm() + self.amplitude.norm() * w)
+            + (self.angular_velocity.abs() + self.angle_amplitude.abs() * w) * reach
+    }
 }
 
 /// The velocity of a solid's surface, `v_b(x) = V + ω × (x − c)`: zero (a no-slip wall, the
@@ -81,6 +200,8 @@ pub struct SolidSpec {
     pub reference: P2,
     /// Its surface velocity (`velocity`, `angular_velocity` about `centre`; default zero).
     pub velocity: SurfaceVelocity,
+    /// Its prescribed motion (`[boundaries.motion]`; none: the geometry stays put).
+    pub motion: Option<Motion>,
 }
 
 /// A boundary triangle with its origin.
@@ -227,10 +348,23 @@ pub(super) fn solids(
             }
             (None, None) => P2::origin(),
         };
+        let motion = match &b.motion {
+            None => None,
+            Some(m) => {
+                if b.velocity.is_some() || b.angular_velocity.is_some() {
+                    return Err(c.err(
+                        m.span(),
+                        format!("{what}: a moving solid's surface moves with it; `velocity` and `angular_velocity` (a surface velocity of a solid that stays put) cannot be given with `[boundaries.motion]`"),
+                    ));
+                }
+                Some(motion(c, m, &what)?)
+            }
+        };
         solids.push(SolidSpec {
             name: label,
             reference,
             velocity: SurfaceVelocity { v, omega, centre },
+            motion,
         });
     }
     // Boundary polygons must not overlap each other.
@@ -249,6 +383,89 @@ pub(super) fn solids(
     }
 
     Ok((triangles, solids))
+}
+
+/// Validates `[boundaries.motion]`.
+fn motion(c: &Ctx, m: &Spanned<MotionFile>, what: &str) -> Result<Motion, SceneError> {
+    let f = m.get_ref();
+    let what = format!("{what}: motion");
+    let point = |key: &str, p: &Option<Spanned<[f64; 2]>>| {
+        p.as_ref()
+            .map(|p| finite_pt(c, p, &format!("{what}.{key}")))
+            .transpose()
+    };
+    let number = |key: &str, v: &Option<Spanned<f64>>| match v {
+        None => Ok(None),
+        Some(x) if x.get_ref().is_finite() => Ok(Some(*x.get_ref())),
+        Some(x) => Err(c.err(x.span(), format!("{what}.{key} must be finite"))),
+    };
+    let velocity = point("velocity", &f.velocity)?.map_or(V2::zeros(), |p| p.coords);
+    let amplitude = point("amplitude", &f.amplitude)?.map_or(V2::zeros(), |p| p.coords);
+    let phase = point("phase", &f.phase)?.map_or(V2::zeros(), |p| p.coords);
+    let centre = point("centre", &f.centre)?;
+    let angular_frequency = number("angular_frequency", &f.angular_frequency)?;
+    let angular_velocity = number("angular_velocity", &f.angular_velocity)?.unwrap_or(0.0);
+    let angle_amplitude = number("angle_amplitude", &f.angle_amplitude)?.unwrap_or(0.0);
+    let angle_phase = number("angle_phase", &f.angle_phase)?.unwrap_or(0.0);
+    let waves = amplitude != V2::zeros() || angle_amplitude != 0.0;
+    let angular_frequency = match (angular_frequency, waves) {
+        (Some(w), true) if w > 0.0 => w,
+        (Some(_), true) => {
+            let span = f.angular_frequency.as_ref().map_or(m.span(), |w| w.span());
+            return Err(c.err(span, format!("{what}.angular_frequency must be positive")));
+        }
+        (None, true) => {
+            return Err(c.err(
+                m.span(),
+                format!(
+                    "{what}: `amplitude` and `angle_amplitude` need `angular_frequency` (rad/s)"
+                ),
+            ))
+        }
+        (Some(_), false) => {
+            let span = f.angular_frequency.as_ref().map_or(m.span(), |w| w.span());
+            return Err(c.err(
+                span,
+                format!("{what}.angular_frequency is the frequency of `amplitude` or `angle_amplitude`, and neither is given"),
+            ));
+        }
+        (None, false) => 0.0,
+    };
+    let turns = angular_velocity != 0.0 || angle_amplitude != 0.0;
+    let centre = match (centre, turns) {
+        (Some(p), true) => p,
+        (None, true) => {
+            return Err(c.err(
+                m.span(),
+                format!("{what}: a rotation needs the point it turns about, centre = [x, y]"),
+            ))
+        }
+        (Some(_), false) => {
+            let span = f.centre.as_ref().map_or(m.span(), |p| p.span());
+            return Err(c.err(
+                span,
+                format!("{what}.centre is the centre of a rotation, and neither `angular_velocity` nor `angle_amplitude` is given"),
+            ));
+        }
+        (None, false) => P2::origin(),
+    };
+    let motion = Motion {
+        velocity,
+        amplitude,
+        angular_frequency,
+        phase,
+        angular_velocity,
+        angle_amplitude,
+        angle_phase,
+        centre,
+    };
+    if motion.max_speed(1.0) == 0.0 {
+        return Err(c.err(
+            m.span(),
+            format!("{what}: no motion given (velocity, amplitude, angular_velocity or angle_amplitude)"),
+        ));
+    }
+    Ok(motion)
 }
 
 fn rings_overlap(a: &[P2], b: &[P2]) -> bool {

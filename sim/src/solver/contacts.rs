@@ -123,7 +123,12 @@ impl<K: Kernel> Sim<K> {
         let precision = self.precision;
         let x = &self.fluid.x;
         let solids = &self.solids;
-        let rotating = solids.iter().any(|s| s.velocity.rotating());
+        // (A moving solid that turns has a rotating velocity field, at any time.)
+        let rotating = solids.iter().any(|s| {
+            s.velocity.rotating()
+                || s.motion
+                    .is_some_and(|m| m.angular_velocity != 0.0 || m.angle_amplitude != 0.0)
+        });
         let no_slip = self.forces.no_slip;
         let floor = 0.5 * self.dx;
         let periodic = self.periodic;
@@ -163,23 +168,27 @@ impl<K: Kernel> Sim<K> {
                         let xs = if k == 0 { xi } else { xi + shift };
                         for (s, solid) in solids.iter().enumerate() {
                             let mesh = &solid.mesh;
-                            for &t in solid.grid.near(xs) {
-                                if !mesh.bbox_within(t as usize, xs, h) {
+                            // (A moving solid sees the particle in its own frame: the
+                            // integrals are taken there, the closest point turned back.)
+                            let xo = solid.to_solid(xs);
+                            for &t in solid.grid.near(xo) {
+                                if !mesh.bbox_within(t as usize, xo, h) {
                                     continue;
                                 }
                                 let corners = &mesh.corners[t as usize];
-                                let q = geometry::closest_on_triangle(xs, corners);
-                                let d = (q - xs).norm();
+                                let q = geometry::closest_on_triangle(xo, corners);
+                                let d = (q - xo).norm();
                                 if d >= h {
                                     continue;
                                 }
+                                let q = solid.to_world(q);
                                 if d < dmin {
                                     dmin = d;
                                     dir = if d > 0.0 { (q - xs) / d } else { V2::zeros() };
                                     near = s as u32;
                                 }
                                 let tri = Triangle::new(corners[0], corners[1], corners[2]);
-                                bc.pairs.push(integrals::Pair::new(tri, xs, h));
+                                bc.pairs.push(integrals::Pair::new(tri, xo, h));
                                 let q = if k == 0 { q } else { q - shift };
                                 bc.contact.push((l as u32, s as u32, t, q, shift));
                             }
@@ -238,12 +247,19 @@ impl<K: Kernel> Sim<K> {
                         let Some((tm0, tg0, gk)) = r else {
                             continue;
                         };
+                        let solid = &solids[s as usize];
+                        // (A moving solid's gradients, taken in its frame, in the world.)
+                        let (tg0, gk) = if solid.moves() {
+                            (solid.turn(tg0), gk.map(|g| g.map(|g| solid.turn(g))))
+                        } else {
+                            (tg0, gk)
+                        };
                         m0 += tm0;
                         g0 += tg0;
-                        let surface = &solids[s as usize].velocity;
+                        let surface = &solid.velocity;
                         match gk {
                             Some(gk) if surface.rotating() => {
-                                let corners = &solids[s as usize].mesh.corners[t as usize];
+                                let corners = solid.world_corners(t as usize);
                                 for k in 0..3 {
                                     vb += gk[k].dot(&surface.at(corners[k]));
                                 }
@@ -260,11 +276,11 @@ impl<K: Kernel> Sim<K> {
                             bc.gk.push(gk);
                         }
                         if no_slip.is_some() {
-                            let corners = &solids[s as usize].mesh.corners[t as usize];
+                            let corners = solid.world_corners(t as usize);
                             let one = match twin {
                                 Some(vk) => forces::NoSlip::contact_sums(
                                     vk,
-                                    corners,
+                                    &corners,
                                     |p| surface.at(p),
                                     // (At the image that saw the triangle.)
                                     xi + shift,
@@ -342,9 +358,16 @@ impl<K: Kernel> Sim<K> {
                 if !solid::inside(solids, *x) {
                     return 0;
                 }
-                if let Some((q, n)) = solid::closest_surface_point(solids, *x) {
+                if let Some((q, n, s)) = solid::closest_surface_point(solids, *x) {
                     *x = q + n * offset;
-                    let vn = v.dot(&n);
+                    // (Relative to a moving wall's surface there.)
+                    let surface = &solids[s].velocity;
+                    let vw = if surface.moving() {
+                        surface.at(q)
+                    } else {
+                        V2::zeros()
+                    };
+                    let vn = (*v - vw).dot(&n);
                     if vn < 0.0 {
                         *v -= n * vn;
                     }
@@ -433,5 +456,97 @@ output_interval = 0.05
             checked += usize::from(scale > 0.0);
         }
         assert!(checked > 20, "{checked} particles near the post");
+    }
+
+    /// A moving solid, seen in its own frame: at a time when its motion has turned and
+    /// shifted it, every particle's wall sums (covered fraction `Σ M0`, `ρ₀ Σ G0`, the
+    /// distance and direction to the closest wall point) equal those of a scene whose solid
+    /// stays put where the moving one is then (its polygon moved by the same pose, written
+    /// out here): rigid motions leave the integrals unchanged, turning their gradients.
+    #[test]
+    fn a_moving_solid_is_seen_where_it_is() {
+        let post = |p: &str, motion: &str| {
+            SCENE
+                .replace(
+                    "polygon = [[0.4, 0.4], [0.6, 0.4], [0.6, 0.6], [0.4, 0.6], [0.4, 0.4]]\nvelocity = [0.3, -0.1]\nangular_velocity = 2.0\ncentre = [0.5, 0.5]",
+                    &format!("polygon = {p}\n{motion}"),
+                )
+                .replace("boundary_model = \"mls-contact\"", "boundary_model = \"mls-barycentric\"")
+        };
+        let declared = [[0.4, 0.4], [0.6, 0.4], [0.6, 0.6], [0.45, 0.6], [0.4, 0.4]];
+        let ring = |ps: &[[f64; 2]]| {
+            let items: Vec<String> = ps.iter().map(|p| format!("[{}, {}]", p[0], p[1])).collect();
+            format!("[{}]", items.join(", "))
+        };
+        let motion = "[boundaries.motion]\nvelocity = [0.2, 0.05]\namplitude = [0.03, 0.0]\nangular_frequency = 3.0\nangular_velocity = 1.3\ncentre = [0.5, 0.5]";
+        let moving = Scene::parse(
+            &post(&ring(&declared), motion),
+            "m.toml",
+            &Overrides::default(),
+        )
+        .unwrap();
+        let mut a = Sim::<Wendland4>::new(&moving);
+        let t = 0.37;
+        a.solids[1].move_to(t);
+        let pose = a.solids[1].pose;
+        assert!(pose.angle > 0.4 && pose.translation.norm() > 0.1);
+        let moved: Vec<[f64; 2]> = declared
+            .iter()
+            .map(|p| {
+                let q = pose.to_world(crate::geometry::P2::new(p[0], p[1]));
+                [q.x, q.y]
+            })
+            .collect();
+        let fixed =
+            Scene::parse(&post(&ring(&moved), ""), "f.toml", &Overrides::default()).unwrap();
+        let mut b = Sim::<Wendland4>::new(&fixed);
+        // The same particles in both: a lattice around where the post is at `t`, outside it.
+        let (n, mut pts) = (a.len().min(b.len()), Vec::new());
+        let centre = pose.to_world(crate::geometry::P2::new(0.5, 0.5));
+        for k in 0.. {
+            if pts.len() == n {
+                break;
+            }
+            let (i, j) = (k % 41, k / 41);
+            let p = centre + crate::geometry::V2::new(i as f64 - 20.0, j as f64 - 20.0) * 0.009;
+            let inside = |s: &Sim<Wendland4>| super::solid::inside(&s.solids, p);
+            if !inside(&a) && !inside(&b) {
+                pts.push(p);
+            }
+            assert!(k < 100_000);
+        }
+        for s in [&mut a, &mut b] {
+            let len = s.len();
+            s.fluid.x.clear();
+            s.fluid.x.extend_from_slice(&pts);
+            s.fluid.x.resize(len, crate::geometry::P2::new(0.9, 0.9));
+            s.boundary_contacts();
+        }
+        let mut near = 0;
+        for i in 0..n {
+            let (wa, wb) = (&a.wall, &b.wall);
+            assert!(
+                (wa.m0b[i] - wb.m0b[i]).abs() <= 1e-12,
+                "{i}: {} vs {}",
+                wa.m0b[i],
+                wb.m0b[i]
+            );
+            // (ρ₀ G0 on the scale ρ₀/h; both sims run `Precision::Fast`, near 1e-13 of it,
+            // from coordinates that differ in their roundings.)
+            let gs = a.rho0 / a.h;
+            assert!(
+                (wa.gb[i] - wb.gb[i]).norm() <= 1e-12 * gs,
+                "{i}: {} vs {}",
+                wa.gb[i],
+                wb.gb[i]
+            );
+            assert_eq!(wa.dist[i].is_finite(), wb.dist[i].is_finite(), "{i}");
+            if wb.dist[i].is_finite() {
+                assert!((wa.dist[i] - wb.dist[i]).abs() <= 1e-13, "{i}");
+                assert!((wa.dir[i] - wb.dir[i]).norm() <= 1e-9, "{i}");
+                near += usize::from(wa.solid[i] == 1);
+            }
+        }
+        assert!(near > 50, "{near} particles see the post");
     }
 }

@@ -161,7 +161,8 @@ impl<K: Kernel> Sim<K> {
                     .map_init(
                         || (Vec::new(), Vec::new(), Vec::new()),
                         |(samples, plane, terms), &(s, v)| {
-                            let xb = self.solids[s as usize].mesh.vertices[v as usize];
+                            let solid = &self.solids[s as usize];
+                            let xb = solid.to_world(solid.mesh.vertices[v as usize]);
                             self.mls_at(xb, samples, plane, terms);
                             terms.clone()
                         },

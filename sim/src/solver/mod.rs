@@ -383,6 +383,11 @@ impl<K: Kernel> Sim<K> {
             .par_iter_mut()
             .zip(self.fluid.v.par_iter())
             .for_each(|(x, v)| *x += v * dt);
+        // Moving solids to where their motions have them at the step's end.
+        let end = self.time + dt;
+        for s in self.solids.iter_mut().filter(|s| s.moves()) {
+            s.move_to(end);
+        }
         let penetrations = self.resolve_penetrations();
         self.penetrations += penetrations;
         if self.periodic.any() {

@@ -1,10 +1,11 @@
 //! The boundary solids: one [`Solid`] per `[[boundaries]]` entry of the scene, each with its
 //! triangles in its own frame, its own triangle grid and its [`Pose`].
 //!
-//! The walls are static today: every pose is the identity, so a solid's frame is the world
-//! frame and the solver looks particles up in each solid's grid directly. A moving body will
-//! map the particle into the body frame with its pose (not the mesh into the world), so the
-//! mesh, its grid and the closest-point tests stay as they are.
+//! A solid that stays put has the identity pose: its frame is the world frame and the solver
+//! looks particles up in its grid directly. A moving one (a prescribed [`Motion`]) has its
+//! pose at the current time: the solver maps the particle into the solid's frame with it (not
+//! the mesh into the world), so the mesh, its grid and the closest-point tests stay as they
+//! are, and the integrals' gradients, closest points and normals turn back into the world.
 //!
 //! Each solid holds the force and torque the fluid exerted on it over the last step (summed
 //! from the contacts, each of which records its solid, with the very terms the particles feel:
@@ -14,7 +15,7 @@
 use crate::boundary::BoundaryMesh;
 use crate::geometry::{self, P2, V2};
 use crate::grid::{Cells, TriangleGrid};
-use crate::scene::{Scene, SurfaceVelocity};
+use crate::scene::{Motion, Scene, SurfaceVelocity};
 
 /// Where a solid is: `x_world = R(angle) x_solid + translation`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -31,6 +32,36 @@ impl Pose {
         angle: 0.0,
         translation: V2::new(0.0, 0.0),
     };
+
+    /// Where a motion has the solid at time `t`: `x = R(θ)(x₀ − c) + c + D`, i.e.
+    /// `R(θ) x₀ + (c + D − R(θ) c)`.
+    pub fn of(m: &Motion, t: f64) -> Pose {
+        let angle = m.angle(t);
+        let c = m.centre.coords;
+        Pose {
+            angle,
+            translation: c + m.displacement(t) - rotate(angle, c),
+        }
+    }
+
+    /// A point of the solid's frame in the world.
+    #[inline]
+    pub fn to_world(&self, p: P2) -> P2 {
+        P2::from(rotate(self.angle, p.coords) + self.translation)
+    }
+
+    /// A point of the world in the solid's frame.
+    #[inline]
+    pub fn to_solid(&self, p: P2) -> P2 {
+        P2::from(rotate(-self.angle, p.coords - self.translation))
+    }
+}
+
+/// `v` turned by `angle`.
+#[inline]
+fn rotate(angle: f64, v: V2) -> V2 {
+    let (s, c) = angle.sin_cos();
+    V2::new(c * v.x - s * v.y, s * v.x + c * v.y)
 }
 
 /// One boundary solid.
@@ -43,35 +74,98 @@ pub struct Solid {
     pub mesh: BoundaryMesh,
     /// Its triangles by cell (in its own frame): each cell lists those within `h` of it.
     pub grid: TriangleGrid,
-    /// Where it is (the identity: the walls are static).
+    /// Where it is (the identity for a solid that stays put).
     pub pose: Pose,
-    /// The point about which [`Solid::torque`] is taken (the scene's `reference`).
+    /// Its prescribed motion (none: it stays put).
+    pub motion: Option<Motion>,
+    /// The point about which [`Solid::torque`] is taken (the scene's `reference`), where it is
+    /// now (it moves with the solid).
     pub reference: P2,
+    /// That point in the solid's own frame (as declared).
+    pub reference_declared: P2,
     /// The force the fluid exerted on it, averaged over the last step (its impulse over the
     /// step's `Δt`): pressure (both solves) and wall friction (per unit depth).
     pub force: V2,
     /// The torque of that force about [`Solid::reference`], the force on each particle–solid
     /// pair acting at the particle.
     pub torque: f64,
-    /// The velocity of its surface (zero: a wall at rest).
+    /// The velocity of its surface (zero: a wall at rest), in the world frame: the rigid
+    /// velocity field of its motion at the current time for a moving solid.
     pub velocity: SurfaceVelocity,
 }
 
 impl Solid {
+    /// Whether its geometry moves.
+    #[inline]
+    pub fn moves(&self) -> bool {
+        self.motion.is_some()
+    }
+
+    /// A world point in the solid's frame (the point itself for a solid that stays put).
+    #[inline]
+    pub fn to_solid(&self, p: P2) -> P2 {
+        if self.moves() {
+            self.pose.to_solid(p)
+        } else {
+            p
+        }
+    }
+
+    /// A point of the solid's frame in the world.
+    #[inline]
+    pub fn to_world(&self, p: P2) -> P2 {
+        if self.moves() {
+            self.pose.to_world(p)
+        } else {
+            p
+        }
+    }
+
+    /// A vector of the solid's frame (a gradient, a normal) in the world.
+    #[inline]
+    pub fn turn(&self, v: V2) -> V2 {
+        if self.moves() {
+            rotate(self.pose.angle, v)
+        } else {
+            v
+        }
+    }
+
+    /// Triangle `t`'s corners in the world.
+    #[inline]
+    pub fn world_corners(&self, t: usize) -> [P2; 3] {
+        self.mesh.corners[t].map(|p| self.to_world(p))
+    }
+
+    /// Puts a moving solid where its motion has it at time `t`, with its velocity field then.
+    pub fn move_to(&mut self, t: f64) {
+        if let Some(m) = &self.motion {
+            self.pose = Pose::of(m, t);
+            self.velocity = m.surface_velocity(t);
+            self.reference = self.pose.to_world(self.reference_declared);
+        }
+    }
+
     /// The largest speed of its surface: `|V| + |ω| max |x − c|` over its vertices.
+    /// For a moving solid, a bound over all times.
     pub fn surface_speed(&self) -> f64 {
         let v = &self.velocity;
+        let centre = self.motion.as_ref().map_or(v.centre, |m| m.centre);
+        let reach = || {
+            self.mesh
+                .corners
+                .iter()
+                .flatten()
+                .map(|p| (p - centre).norm())
+                .fold(0.0, f64::max)
+        };
+        if let Some(m) = &self.motion {
+            return m.max_speed(reach());
+        }
         if !v.moving() {
             return 0.0;
         }
-        let reach = self
-            .mesh
-            .corners
-            .iter()
-            .flatten()
-            .map(|p| (p - v.centre).norm())
-            .fold(0.0, f64::max);
-        v.v.norm() + v.omega.abs() * reach
+        v.v.norm() + v.omega.abs() * reach()
     }
 
     /// The solids of a scene, in its order, over the cells `cells` of the particle domain.
@@ -92,17 +186,30 @@ impl Solid {
                 let tris: Vec<_> = own.iter().map(|&t| scene.triangles[t]).collect();
                 let mut mesh = BoundaryMesh::new(&tris);
                 mesh.surface = own.iter().map(|&t| all.surface[t]).collect();
+                // (A moving solid's grid covers its own frame around it, with a margin of
+                // two supports: particles farther away find nothing near.)
+                let cells = if spec.motion.is_some() {
+                    let (lo, hi) = geometry::bbox(&mesh.corners.concat());
+                    let margin = V2::new(2.0 * h, 2.0 * h);
+                    Cells::new(lo - margin, hi + margin, h)
+                } else {
+                    cells
+                };
                 let grid = TriangleGrid::new(cells, &mesh.corners, h);
-                Solid {
+                let mut solid = Solid {
                     name: spec.name.clone(),
                     mesh,
                     grid,
                     pose: Pose::IDENTITY,
+                    motion: spec.motion,
                     reference: spec.reference,
+                    reference_declared: spec.reference,
                     velocity: spec.velocity,
                     force: V2::zeros(),
                     torque: 0.0,
-                }
+                };
+                solid.move_to(0.0);
+                solid
             })
             .collect()
     }
@@ -112,6 +219,7 @@ impl Solid {
 #[inline]
 pub(super) fn inside(solids: &[Solid], p: P2) -> bool {
     solids.iter().any(|s| {
+        let p = s.to_solid(p);
         s.grid
             .near(p)
             .iter()
@@ -121,21 +229,101 @@ pub(super) fn inside(solids: &[Solid], p: P2) -> bool {
 
 /// The closest point on the surface of the walls among the surface edges of the triangles
 /// near `p` (those of all solids when none of them has a surface edge), with the outward unit
-/// normal there; ties go to the first solid in order.
-pub(super) fn closest_surface_point(solids: &[Solid], p: P2) -> Option<(P2, V2)> {
-    let mut best = None;
+/// normal there, and the index of its solid; ties go to the first solid in order.
+pub(super) fn closest_surface_point(solids: &[Solid], p: P2) -> Option<(P2, V2, usize)> {
+    // (Each solid's candidates in its own frame, its best point and normal back in the
+    // world: distances are the same in both.)
+    let mut best: Option<(f64, P2, V2)> = None;
+    let mut which = 0;
     let mut found = false;
-    for s in solids {
-        for &t in s.grid.near(p) {
-            found |= s.mesh.closer_surface_edge(p, t as usize, &mut best);
+    let closer = |k: usize, t: usize, best: &mut Option<(f64, P2, V2)>, which: &mut usize| {
+        let s = &solids[k];
+        let mut own = *best;
+        let hit = s.mesh.closer_surface_edge(s.to_solid(p), t, &mut own);
+        if let Some((d, q, n)) = own {
+            if best.is_none_or(|b| d < b.0) {
+                *best = Some((d, s.to_world(q), s.turn(n)));
+                *which = k;
+            }
+        }
+        hit
+    };
+    for (k, s) in solids.iter().enumerate() {
+        for &t in s.grid.near(s.to_solid(p)) {
+            found |= closer(k, t as usize, &mut best, &mut which);
         }
     }
     if !found {
-        for s in solids {
+        for (k, s) in solids.iter().enumerate() {
             for t in 0..s.mesh.tris.len() {
-                s.mesh.closer_surface_edge(p, t, &mut best);
+                closer(k, t, &mut best, &mut which);
             }
         }
     }
-    best.map(|(_, q, n)| (q, n))
+    best.map(|(_, q, n)| (q, n, which))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Pose, P2, V2};
+    use crate::scene::Motion;
+
+    fn motion() -> Motion {
+        Motion {
+            velocity: V2::new(0.3, -0.1),
+            amplitude: V2::new(0.05, 0.02),
+            angular_frequency: 2.5,
+            phase: V2::new(0.4, -1.1),
+            angular_velocity: 0.7,
+            angle_amplitude: 0.2,
+            angle_phase: 0.3,
+            centre: P2::new(0.5, 0.25),
+        }
+    }
+
+    /// The pose puts every declared point at `R(θ)(x₀ − c) + c + D` (the motion's definition,
+    /// written out independently), starts at the declared geometry, and `to_solid` undoes it.
+    #[test]
+    fn the_pose_is_the_motion_and_starts_at_the_declared_geometry() {
+        let m = motion();
+        let p0 = P2::new(0.9, -0.3);
+        for t in [0.0, 0.1, 1.7, 12.0] {
+            let pose = Pose::of(&m, t);
+            let th = m.angle(t);
+            let r = p0 - m.centre;
+            let want = m.centre
+                + V2::new(
+                    th.cos() * r.x - th.sin() * r.y,
+                    th.sin() * r.x + th.cos() * r.y,
+                )
+                + m.displacement(t);
+            let got = pose.to_world(p0);
+            assert!((got - want).norm() < 1e-14, "t = {t}: {got} vs {want}");
+            assert!((pose.to_solid(got) - p0).norm() < 1e-14);
+        }
+        let start = Pose::of(&m, 0.0);
+        assert_eq!(start.angle, 0.0);
+        assert!((start.to_world(p0) - p0).norm() < 1e-15);
+        assert_eq!(m.displacement(0.0), V2::zeros());
+    }
+
+    /// The velocity field is the time derivative of the points' paths (central differences,
+    /// step 1e-6: agreement to 1e-8 of the speed), for points away from the centre too.
+    #[test]
+    fn the_surface_velocity_is_the_derivative_of_the_path() {
+        let m = motion();
+        let e = 1e-6;
+        for t in [0.05, 0.9, 3.3] {
+            for p0 in [P2::new(0.9, -0.3), P2::new(0.5, 0.25), P2::new(-1.0, 2.0)] {
+                let path = |t: f64| Pose::of(&m, t).to_world(p0);
+                let fd = (path(t + e) - path(t - e)) / (2.0 * e);
+                let v = m.surface_velocity(t).at(path(t));
+                assert!(
+                    (fd - v).norm() < 1e-8 * v.norm().max(1.0),
+                    "{t}: {fd} vs {v}"
+                );
+                assert!(v.norm() <= m.max_speed((p0 - m.centre).norm()) + 1e-12);
+            }
+        }
+    }
 }
