@@ -382,6 +382,48 @@ impl Inputs<'_> {
     }
 }
 
+impl Inputs<'_> {
+    /// Rows `start..end` into `pairs` (cleared first), each checked as it is copied: stops
+    /// at the first invalid row, returned with its error. C-contiguous inputs (the common
+    /// case) are read as slices, others through their strides.
+    fn fill(
+        &self,
+        start: usize,
+        end: usize,
+        pairs: &mut Vec<Pair>,
+    ) -> Option<(usize, IntegralError)> {
+        pairs.clear();
+        let mut push = |i: usize, p: Pair| match check_pair(&p) {
+            Ok(()) => {
+                pairs.push(p);
+                None
+            }
+            Err(e) => Some((i, e)),
+        };
+        let xs = match self.xs {
+            Particles::Rows(x) => x.to_slice(),
+            Particles::One(_) => None,
+        };
+        if let (Some(t), Some(x)) = (self.tris.to_slice(), xs) {
+            let (t, x) = (&t[6 * start..6 * end], &x[2 * start..2 * end]);
+            for (k, (t, x)) in t.chunks_exact(6).zip(x.chunks_exact(2)).enumerate() {
+                let i = start + k;
+                let tri = Triangle::new(
+                    Point::new(t[0], t[1]),
+                    Point::new(t[2], t[3]),
+                    Point::new(t[4], t[5]),
+                );
+                let p = Pair::new(tri, Point::new(x[0], x[1]), self.h.at(i));
+                if let Some(bad) = push(i, p) {
+                    return Some(bad);
+                }
+            }
+            return None;
+        }
+        (start..end).find_map(|i| push(i, self.pair(i)))
+    }
+}
+
 /// The batch entry points' output vectors, reused from block to block.
 #[derive(Default)]
 struct Scratch {
@@ -429,16 +471,7 @@ fn run<'py>(
             let end = (start + BLOCK).min(n);
             // Checked as copied: an invalid row ends the block, after the rows before it
             // (whose errors, if any, come first).
-            pairs.clear();
-            let mut bad = None;
-            for i in start..end {
-                let p = inputs.pair(i);
-                if let Err(e) = check_pair(&p) {
-                    bad = Some((i, e));
-                    break;
-                }
-                pairs.push(p);
-            }
+            let bad = inputs.fill(start, end, &mut pairs);
             py.detach(|| eval_block(&kernel, &pairs, precision, entry, &mut out, &mut scratch))
                 .map_err(|(i, e)| row_error(row, start + i, &e))?;
             if let Some((i, e)) = bad {

@@ -165,8 +165,8 @@ def test_region_equals_the_rust_mesh_entry_point(reference, name, precision):
         want = reference.region(name, precision, vertices, tris, x, h, w)
         assert isinstance(m0, float) and g0.shape == (2,) and g0.dtype == np.float64
         assert same_bits(np.array([m0, *g0]), want)
-        # and, as integrals, the sum of the triangles' (to rounding; for a repeated triangle
-        # with Fast see the xfail below)
+        # and, as integrals, the sum of the triangles' (to rounding; a repeated triangle with
+        # Fast is the xfail below)
         if precision == "fast" and len(set(w.tolist())) < len(w):
             continue
         m, g = k.mesh_value_and_gradient(vertices, tris[w], x, h)
@@ -174,9 +174,10 @@ def test_region_equals_the_rust_mesh_entry_point(reference, name, precision):
 
 
 @pytest.mark.xfail(
-    strict=True,
-    reason="integrals library: region_value_and_gradient_with(.., Precision::Fast) counts a "
-    "triangle named twice, next to others, three times (found by this test; Exact is right)",
+    strict=False,
+    reason="integrals library (found by this test): region_value_and_gradient_with(.., "
+    "Precision::Fast) counted an edge of a triangle named twice after a neighbour that "
+    "cancelled it once too often; non-strict: passes once the fix in integrals/src/mesh.rs lands",
 )
 def test_fast_region_counts_a_repeated_triangle_twice():
     vertices, tris = wall_mesh()
