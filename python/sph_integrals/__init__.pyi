@@ -1,22 +1,25 @@
 """Type stubs of sph_integrals (the Rust extension sph_integrals._sph_integrals)."""
 
-from typing import Literal, Optional, Tuple, Union
+from typing import Literal, Optional, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = ["Kernel", "__version__"]
+
 __version__: str
 
-Precision = Literal["exact", "fast"]
+_Precision = Literal["exact", "fast"]
 #: Anything numpy.asarray reads as an array whose dtype casts to float64 safely (bool,
 #: integers, float16/32/64); float64 arrays are read as they are, any strides.
-FloatArray = npt.ArrayLike
+_FloatArray = npt.ArrayLike
 #: An integer array (any integer dtype) of indices.
-IndexArray = npt.ArrayLike
+_IndexArray = npt.ArrayLike
 #: A scalar, or one value per row (shape (N,)).
-Support = Union[float, npt.ArrayLike]
-F64 = npt.NDArray[np.float64]
+_Support = Union[float, npt.ArrayLike]
+_F64 = npt.NDArray[np.float64]
 
+@final
 class Kernel:
     """An SPH kernel: a built-in compact kernel by name, or the Gaussian.
 
@@ -24,7 +27,7 @@ class Kernel:
     h <= 0, indices out of range, a result beyond the float64 range), naming the row.
     """
 
-    def __init__(self, name: str) -> None:
+    def __new__(cls, name: str) -> "Kernel":
         """A kernel by name: one of Kernel.names(), or "gaussian:C" with C > 0."""
     @staticmethod
     def gaussian(c: float) -> "Kernel":
@@ -35,38 +38,38 @@ class Kernel:
     @property
     def name(self) -> str:
         """The name Kernel(name) takes back ("wendland4", "gaussian:2.5")."""
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
     def __hash__(self) -> int: ...
-    def value(self, tris: FloatArray, x: FloatArray, h: Support, *, precision: Precision = "exact") -> F64:
+    def value(self, tris: _FloatArray, x: _FloatArray, h: _Support, *, precision: _Precision = "exact") -> _F64:
         """M0 = ∫_T W: tris (N, 3, 2), x (N, 2), h scalar or (N,) -> (N,)."""
     def value_and_gradient(
-        self, tris: FloatArray, x: FloatArray, h: Support, *, precision: Precision = "exact"
-    ) -> Tuple[F64, F64]:
+        self, tris: _FloatArray, x: _FloatArray, h: _Support, *, precision: _Precision = "exact"
+    ) -> Tuple[_F64, _F64]:
         """(M0 (N,), G0 (N, 2)): M0 = ∫_T W, G0 = ∫_T ∇ₓW (units 1/h)."""
     def integrate(
-        self, tris: FloatArray, x: FloatArray, h: Support, *, precision: Precision = "exact"
-    ) -> Tuple[F64, F64, F64, F64]:
+        self, tris: _FloatArray, x: _FloatArray, h: _Support, *, precision: _Precision = "exact"
+    ) -> Tuple[_F64, _F64, _F64, _F64]:
         """(V (N, 3), G (N, 3, 2), M0 (N,), G0 (N, 2)): Vᵢ = ∫_T λᵢ W, Gᵢ = ∫_T λᵢ ∇ₓW."""
     def mesh_value(
-        self, vertices: FloatArray, triangles: IndexArray, x: FloatArray, h: float, *, precision: Precision = "exact"
-    ) -> F64:
+        self, vertices: _FloatArray, triangles: _IndexArray, x: _FloatArray, h: float, *, precision: _Precision = "exact"
+    ) -> _F64:
         """value() of one particle x (2,) against every triangle of a mesh -> (T,)."""
     def mesh_value_and_gradient(
-        self, vertices: FloatArray, triangles: IndexArray, x: FloatArray, h: float, *, precision: Precision = "exact"
-    ) -> Tuple[F64, F64]:
+        self, vertices: _FloatArray, triangles: _IndexArray, x: _FloatArray, h: float, *, precision: _Precision = "exact"
+    ) -> Tuple[_F64, _F64]:
         """value_and_gradient() of one particle against every triangle: ((T,), (T, 2))."""
     def mesh_integrate(
-        self, vertices: FloatArray, triangles: IndexArray, x: FloatArray, h: float, *, precision: Precision = "exact"
-    ) -> Tuple[F64, F64, F64, F64]:
+        self, vertices: _FloatArray, triangles: _IndexArray, x: _FloatArray, h: float, *, precision: _Precision = "exact"
+    ) -> Tuple[_F64, _F64, _F64, _F64]:
         """integrate() of one particle against every triangle: ((T, 3), (T, 3, 2), (T,), (T, 2))."""
     def region_value_and_gradient(
         self,
-        vertices: FloatArray,
-        triangles: IndexArray,
-        x: FloatArray,
+        vertices: _FloatArray,
+        triangles: _IndexArray,
+        x: _FloatArray,
         h: float,
         *,
-        which: Optional[IndexArray] = None,
-        precision: Precision = "exact",
-    ) -> Tuple[float, F64]:
+        which: Optional[_IndexArray] = None,
+        precision: _Precision = "exact",
+    ) -> Tuple[float, _F64]:
         """(Σ_T M0, Σ_T G0 (2,)) over the triangles `which` (default all) as one region."""

@@ -106,7 +106,7 @@ def test_docstrings_run():
 
 def test_every_method_has_a_docstring_and_a_stub():
     pkg = pathlib.Path(si.__file__).parent
-    assert (pkg / "py.typed").exists()
+    assert (pkg / "py.typed").exists(), pkg
     stub = (pkg / "__init__.pyi").read_text()
     public = [m for m in dir(si.Kernel) if not m.startswith("_")]
     assert set(public) >= {"value", "value_and_gradient", "integrate", "mesh_integrate", "name"}
@@ -126,3 +126,18 @@ def test_mesh_example(precision):
     each = k.mesh_value(v, t, x, 0.3, precision=precision)
     assert each.shape == (2,) and abs(m0 - each.sum()) < 1e-13
     assert g0[1] < 0  # the wall is below: the density grows downwards
+
+
+def test_stubs_match_the_module(tmp_path):
+    """mypy's stubtest: the .pyi agrees with the extension (skipped without mypy)."""
+    pytest.importorskip("mypy")
+    import subprocess
+    import sys
+
+    r = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "sph_integrals"],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,  # (not site-packages: mypy would take its modules for the user's)
+    )
+    assert r.returncode == 0, r.stdout + r.stderr
