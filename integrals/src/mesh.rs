@@ -45,7 +45,10 @@ use std::fmt;
 struct Scratch {
     /// The net orientation of every edge (all zero between calls).
     net: Vec<i32>,
-    /// The edges whose `net` this call touched.
+    /// The edges whose `net` this call touched, in the order first touched; an edge appears
+    /// again each time its `net` came back to zero and was touched anew (a triangle named
+    /// again after a neighbour that cancelled the edge, a third triangle on the edge), and
+    /// only its first entry counts.
     touched: Vec<u32>,
     /// The boundary edges left after cancellation, in normalised coordinates.
     edges: Vec<[V2<Real>; 2]>,
@@ -268,7 +271,8 @@ fn region_fast<K: Kernel>(mesh: &Mesh, which: &[u32], x: Point, h: Real) -> Opti
         scratch.touched.clear();
         scratch.edges.clear();
         let r = region_in::<K>(mesh, which, x, h, scratch);
-        // Leave `net` all zero for the next call, whatever happened.
+        // Leave `net` all zero for the next call, whatever happened (`region_in` may have
+        // returned before taking every edge's net).
         for &e in &scratch.touched {
             scratch.net[e as usize] = 0;
         }
@@ -338,7 +342,9 @@ fn region_in<K: Kernel>(
         }
     }
     for &e in touched.iter() {
-        let c = net[e as usize];
+        // Taken once: a later entry of the same edge in `touched` (see `Scratch::touched`)
+        // finds zero. The net is final here; emitting it again would count the edge twice.
+        let c = std::mem::take(&mut net[e as usize]);
         if c == 0 {
             continue;
         }

@@ -30,10 +30,23 @@ fn mesh_of(tris: &[[[f64; 2]; 3]]) -> Mesh {
 
 /// The sum of the triangles' own double-double results.
 fn each(k: BuiltIn, mesh: &Mesh, which: &[u32], x: Point2<f64>, h: f64) -> ValueGradient {
+    each_with(k, mesh, which, x, h, Precision::Exact)
+}
+
+/// The sum of the triangles' own results at `precision`, in the order named.
+fn each_with(
+    k: BuiltIn,
+    mesh: &Mesh,
+    which: &[u32],
+    x: Point2<f64>,
+    h: f64,
+    precision: Precision,
+) -> ValueGradient {
     with_builtin!(k, K => {
         let mut s = ValueGradient { value: 0.0, gradient: nalgebra::Vector2::zeros() };
         for &t in which {
-            let r = integrals::value_and_gradient::<K>(&mesh.triangle(t as usize), x, h).unwrap();
+            let tri = mesh.triangle(t as usize);
+            let r = integrals::value_and_gradient_with::<K>(&tri, x, h, precision).unwrap();
             s.value += r.value;
             s.gradient += r.gradient;
         }
@@ -214,6 +227,136 @@ fn region_is_translation_and_scale_invariant() {
                     .max(((f.gradient - reference.gradient) * h).norm());
                 assert!(e <= tol, "{k:?}: {e:.2e} > {tol:.1e} at scale {scale:e}");
             });
+        }
+    }
+}
+
+/// `python/tests/test_bitwise.py`'s `wall_mesh`: a strip of 2 × 20 triangles along `y = 0`
+/// (a wall 0.3 thick), cells of 0.2, every third cell cut along the other diagonal.
+fn wall_mesh() -> (Vec<Point2<f64>>, Vec<[u32; 3]>) {
+    // numpy.linspace(0, 4, 21): i · 0.2, the last point exactly 4.
+    let xs: Vec<f64> = (0..21)
+        .map(|i| if i == 20 { 4.0 } else { i as f64 * 0.2 })
+        .collect();
+    let mut v: Vec<Point2<f64>> = xs.iter().map(|&a| Point2::new(a, 0.0)).collect();
+    v.extend(xs.iter().map(|&a| Point2::new(a, -0.3)));
+    let mut tris = Vec::new();
+    for i in 0..20u32 {
+        let (a, b, c, d) = (i, i + 1, 21 + i + 1, 21 + i);
+        if i % 3 != 0 {
+            tris.extend([[a, d, b], [b, d, c]]);
+        } else {
+            tris.extend([[a, b, d], [b, c, d]]);
+        }
+    }
+    (v, tris)
+}
+
+/// A triangle list naming triangles more than once (twice, three times, two different ones
+/// repeated, next to their neighbours or not, before or after them; a triangle and its
+/// reversed copy; three triangles on one edge): the region is the sum of the triangles' own
+/// results, each counted as often as it is named. The expected sums come from the
+/// per-triangle entry point at the same precision, independent of the region code. Fast once
+/// counted a triangle named twice after a neighbour three times: an edge whose net
+/// orientation came back to zero and was touched again was emitted once per touch.
+///
+/// Tolerance, absolute: `Fast` `1e-12` on `M0`, `1e-10` on `G0` (python/tests' bound; seen:
+/// at most 1.7e-13 and 1.0e-11, wendland6, every other kernel below 3e-14 and 1e-12);
+/// `Exact` `1e-15` on `M0` and `h·G0` (it sums the triangles itself: seen equal).
+#[test]
+fn repeated_triangles_count_once_per_mention() {
+    let (mut v, mut tris) = wall_mesh();
+    // 40, 41: triangles 3 and 6 reversed; 42: a second copy of triangle 2; 43: a smaller
+    // triangle inside triangle 2 on its edge shared with triangle 1 (three triangles on one
+    // edge, none repeated).
+    for t in [3, 6] {
+        let [a, b, c] = tris[t];
+        tris.push([a, c, b]);
+    }
+    tris.push(tris[2]);
+    v.push(Point2::new(0.3, -0.1));
+    tris.push([1, 22, 42]);
+    let mesh = Mesh::new(v, tris).unwrap();
+    let all: Vec<u32> = (0..40).collect();
+    let twice: Vec<u32> = all.iter().chain(&all).copied().collect();
+    let lists: Vec<Vec<u32>> = vec![
+        vec![0, 1, 2, 3, 3], // python/tests' case
+        vec![3, 3],
+        vec![3, 3, 3],
+        vec![2, 3, 3, 3, 4],
+        vec![0, 1, 2, 2, 3, 3, 4],
+        vec![3, 2, 3, 2, 1, 0, 1],
+        vec![0, 1, 0, 2, 1, 3],
+        vec![2, 3, 40],     // a triangle and its reversed copy
+        vec![40, 3, 40, 4], // ... and the copy twice
+        vec![5, 6, 41, 6, 7, 41],
+        vec![1, 2, 42, 3], // a triangle and another mesh triangle with the same vertices
+        vec![1, 2, 43],    // the edge shared by 1 and 2 cancelled, then touched again
+        vec![43, 1, 2, 43, 2],
+        twice,
+    ];
+    let particles = [
+        Point2::new(0.05, -0.1),        // python/tests' case, inside triangle 0
+        Point2::new(0.33, -0.05),       // inside triangle 2
+        Point2::new(0.5, 0.1),          // outside, above the wall
+        Point2::new(-0.1, -0.2),        // outside, left of it
+        Point2::new(0.3 + 1e-9, -0.15), // just off the diagonal shared by triangles 2, 3
+        Point2::new(0.3, -0.15),        // on that diagonal (rounded)
+        Point2::new(0.2 - 1e-10, -0.1), // just off the edge shared by triangles 1, 2
+        Point2::new(0.1, 1e-9),         // just above the wall's surface
+        Point2::new(0.1, -1e-12),       // just below it
+        Point2::new(0.2, 0.0),          // at a vertex
+    ];
+    for k in BuiltIn::ALL {
+        with_builtin!(k, K => {
+            for which in &lists {
+                for &x in &particles {
+                    for h in [0.25, 0.6] {
+                        for (precision, tol_m0, tol_g0) in
+                            [(Precision::Fast, 1e-12, 1e-10), (Precision::Exact, 1e-15, 1e-15 / h)]
+                        {
+                            let want = each_with(k, &mesh, which, x, h, precision);
+                            let got =
+                                region_value_and_gradient_with::<K>(&mesh, which, x, h, precision)
+                                    .unwrap();
+                            let em = (got.value - want.value).abs();
+                            let eg = (got.gradient - want.gradient).norm();
+                            assert!(
+                                em <= tol_m0 && eg <= tol_g0,
+                                "{k:?} {precision:?} {which:?} x={x:?} h={h}: M0 {} vs {} \
+                                 ({em:.1e}), G0 error {eg:.1e}",
+                                got.value, want.value
+                            );
+                        }
+                    }
+                }
+            }
+        });
+    }
+}
+
+/// Random multisets of a jittered mesh's triangles (each named 0 to 3 times, in a random
+/// order), particles anywhere: the region is the sum of the triangles named.
+#[test]
+fn random_multisets_of_triangles() {
+    let mut r = SplitMix64(0x0E61_0003);
+    for _ in 0..6 {
+        let mesh = mesh_of(&jittered_square([0.0, 0.0], 0.5, 4, &mut r));
+        let n = mesh.triangles().len();
+        for _ in 0..4 {
+            let mut which: Vec<u32> = (0..n as u32)
+                .flat_map(|t| std::iter::repeat_n(t, (r.next_u64() % 4) as usize))
+                .collect();
+            // Fisher–Yates.
+            for i in (1..which.len()).rev() {
+                which.swap(i, (r.next_u64() % (i as u64 + 1)) as usize);
+            }
+            for k in BuiltIn::ALL {
+                for _ in 0..3 {
+                    let x = Point2::new(1.6 * (r.unit() - 0.5), 1.6 * (r.unit() - 0.5));
+                    check(k, &mesh, &which, x, 0.1 + 0.5 * r.unit());
+                }
+            }
         }
     }
 }
