@@ -8,8 +8,9 @@ of its particle in each coordinate: triangles inside, across and outside the sup
 them as raw float64 for the Rust side, `sph-integrals-reference bench` (python/reference: one
 `integrate_many` call over all pairs, the pairs already in memory), and times the package's
 `integrate` over the same NumPy arrays (validation, copying into pairs, the batch entry point
-block by block, the result arrays: everything a caller waits for). Prints the median over the
-repeats of each, per pair, and their ratio. The reference binary is built if missing
+block by block, the result arrays: everything a caller waits for), both into new arrays and
+with `out=` arrays reused from call to call (as the Rust loop reuses its output vector).
+Prints the median over the repeats of each, per pair, and the ratios. The reference binary is built if missing
 (`cargo build --release -p sph-integrals-reference` in python/).
 """
 
@@ -64,7 +65,10 @@ def main():
         path = os.path.join(d, "pairs.f64")
         raw.tofile(path)
         print(f"{args.pairs} pairs, kernel {args.kernel}, entry {args.entry}, median of {args.repeat}")
-        print(f"{'precision':<10} {'Rust ns/pair':>13} {'Python ns/pair':>15} {'Python/Rust':>12}")
+        print(
+            f"{'precision':<10} {'Rust ns/pair':>13} {'Python ns/pair':>15} {'Python/Rust':>12}"
+            f" {'out= ns/pair':>13} {'out=/Rust':>10}"
+        )
         for precision in args.precision:
             out = subprocess.run(
                 [exe, "bench", args.kernel, precision, args.entry, path, str(args.repeat)],
@@ -73,13 +77,22 @@ def main():
             fields = dict(f.split("=") for f in out.split())
             rust = float(fields["ns_per_pair"])
             method(tris[:1000], x[:1000], h[:1000], precision=precision)  # warm up
-            times = []
-            for _ in range(args.repeat):
-                t = time.perf_counter()
-                method(tris, x, h, precision=precision)
-                times.append(time.perf_counter() - t)
-            py = float(np.median(times)) / args.pairs * 1e9
-            print(f"{precision:<10} {rust:>13.1f} {py:>15.1f} {py / rust:>12.3f}")
+
+            def timed(**kw):
+                times = []
+                for _ in range(args.repeat):
+                    t = time.perf_counter()
+                    method(tris, x, h, precision=precision, **kw)
+                    times.append(time.perf_counter() - t)
+                return float(np.median(times)) / args.pairs * 1e9
+
+            py = timed()
+            out = method(tris, x, h, precision=precision)
+            py_out = timed(out=out)
+            print(
+                f"{precision:<10} {rust:>13.1f} {py:>15.1f} {py / rust:>12.3f}"
+                f" {py_out:>13.1f} {py_out / rust:>10.3f}"
+            )
 
 
 if __name__ == "__main__":

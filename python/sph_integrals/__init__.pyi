@@ -40,14 +40,34 @@ class Kernel:
         """The name Kernel(name) takes back ("wendland4", "gaussian:2.5")."""
     def __eq__(self, other: object, /) -> bool: ...
     def __hash__(self) -> int: ...
-    def value(self, tris: _FloatArray, x: _FloatArray, h: _Support, *, precision: _Precision = "exact") -> _F64:
-        """M0 = ∫_T W: tris (N, 3, 2), x (N, 2), h scalar or (N,) -> (N,)."""
+    def value(
+        self,
+        tris: _FloatArray,
+        x: _FloatArray,
+        h: _Support,
+        *,
+        precision: _Precision = "exact",
+        out: Optional[_F64] = None,
+    ) -> _F64:
+        """M0 = ∫_T W: tris (N, 3, 2), x (N, 2), h scalar or (N,) -> (N,) (into `out` if given)."""
     def value_and_gradient(
-        self, tris: _FloatArray, x: _FloatArray, h: _Support, *, precision: _Precision = "exact"
+        self,
+        tris: _FloatArray,
+        x: _FloatArray,
+        h: _Support,
+        *,
+        precision: _Precision = "exact",
+        out: Optional[Tuple[_F64, _F64]] = None,
     ) -> Tuple[_F64, _F64]:
         """(M0 (N,), G0 (N, 2)): M0 = ∫_T W, G0 = ∫_T ∇ₓW (units 1/h)."""
     def integrate(
-        self, tris: _FloatArray, x: _FloatArray, h: _Support, *, precision: _Precision = "exact"
+        self,
+        tris: _FloatArray,
+        x: _FloatArray,
+        h: _Support,
+        *,
+        precision: _Precision = "exact",
+        out: Optional[Tuple[_F64, _F64, _F64, _F64]] = None,
     ) -> Tuple[_F64, _F64, _F64, _F64]:
         """(V (N, 3), G (N, 3, 2), M0 (N,), G0 (N, 2)): Vᵢ = ∫_T λᵢ W, Gᵢ = ∫_T λᵢ ∇ₓW."""
     def mesh_value(

@@ -434,6 +434,77 @@ struct Scratch {
 
 /// Block by block: copies the block's pairs out of the arrays and checks them (holding the
 /// GIL), evaluates them with the GIL released, writes the results into the output arrays.
+/// The output arrays of one call: `out=` checked (float64, C-contiguous, writeable, the
+/// shapes of the results), or new ones from NumPy's allocator (which asks for huge pages for
+/// large arrays: ~5x cheaper to fill than fresh 4 KiB pages). Unused ones are empty.
+fn outputs<'py>(
+    py: Python<'py>,
+    n: usize,
+    entry: Entry,
+    out: Option<&Bound<'py, PyAny>>,
+) -> PyResult<[Bound<'py, PyArrayDyn<f64>>; 4]> {
+    let shapes: [&[usize]; 4] = [&[n, 3], &[n, 3, 2], &[n], &[n, 2]];
+    // Which of (V, G, M0, G0) the entry point returns, in order.
+    let used: &[usize] = match entry {
+        Entry::Value => &[2],
+        Entry::ValueGradient => &[2, 3],
+        Entry::Full => &[0, 1, 2, 3],
+    };
+    let empty = || PyArrayDyn::<f64>::zeros(py, IxDyn(&[0]), false);
+    let mut arrays = [empty(), empty(), empty(), empty()];
+    let Some(out) = out else {
+        for &k in used {
+            arrays[k] = PyArrayDyn::<f64>::zeros(py, IxDyn(shapes[k]), false);
+        }
+        return Ok(arrays);
+    };
+    let form = |ks: &[usize]| {
+        let s: Vec<String> = ks.iter().map(|&k| shape_str(shapes[k])).collect();
+        s.join(", ")
+    };
+    let items: Vec<Bound<'py, PyAny>> = if used.len() == 1 {
+        vec![out.clone()]
+    } else {
+        match out.cast::<PyTuple>() {
+            Ok(t) if t.len() == used.len() => t.iter().collect(),
+            _ => {
+                return Err(value_error(format!(
+                    "out must be a tuple of {} float64 arrays of shapes {}",
+                    used.len(),
+                    form(used)
+                )))
+            }
+        }
+    };
+    for (j, (&k, item)) in used.iter().zip(items).enumerate() {
+        let name = if used.len() == 1 {
+            "out".to_string()
+        } else {
+            format!("out[{j}]")
+        };
+        let a = item.cast::<PyArrayDyn<f64>>().map_err(|_| {
+            value_error(format!(
+                "{name} must be a float64 array of shape {}",
+                shape_str(shapes[k])
+            ))
+        })?;
+        if a.shape() != shapes[k] {
+            return Err(value_error(format!(
+                "{name} must have shape {}, got {}",
+                shape_str(shapes[k]),
+                shape_str(a.shape())
+            )));
+        }
+        if !a.is_c_contiguous() {
+            return Err(value_error(format!("{name} must be C-contiguous")));
+        }
+        arrays[k] = a.clone();
+    }
+    Ok(arrays)
+}
+
+/// Block by block: copies the block's pairs out of the arrays and checks them (holding the
+/// GIL), evaluates them with the GIL released, writes the results into the output arrays.
 fn run<'py>(
     py: Python<'py>,
     kernel: KernelChoice,
@@ -441,23 +512,26 @@ fn run<'py>(
     precision: Precision,
     entry: Entry,
     row: &str,
+    out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let n = inputs.n;
-    // The output arrays come from NumPy's allocator (which asks for huge pages for large
-    // arrays: ~5x cheaper to fill than fresh 4 KiB pages), written in place.
-    let full = entry == Entry::Full;
-    let new = |shape: &[usize], used: bool| {
-        PyArrayDyn::<f64>::zeros(py, IxDyn(if used { shape } else { &[0] }), false)
-    };
-    let (v, g, m0, g0) = (
-        new(&[n, 3], full),
-        new(&[n, 3, 2], full),
-        new(&[n], true),
-        new(&[n, 2], entry != Entry::Value),
-    );
+    let [v, g, m0, g0] = outputs(py, n, entry, out)?;
     {
-        let (mut v, mut g, mut m0, mut g0) =
-            (v.readwrite(), g.readwrite(), m0.readwrite(), g0.readwrite());
+        // (Fails for an output that is not writeable, named twice, or overlapping an input.)
+        let borrow = |a: &Bound<'py, PyArrayDyn<f64>>, k: usize| {
+            a.try_readwrite().map_err(|e| {
+                value_error(format!(
+                    "output {k} cannot be written: not writeable, or it overlaps an input or \
+                     another output ({e})"
+                ))
+            })
+        };
+        let (mut v, mut g, mut m0, mut g0) = (
+            borrow(&v, 0)?,
+            borrow(&g, 1)?,
+            borrow(&m0, 2)?,
+            borrow(&g0, 3)?,
+        );
         let mut out = Results {
             pos: 0,
             v: v.as_slice_mut()?,
@@ -488,6 +562,7 @@ fn run<'py>(
 }
 
 /// Checks `(N, 3, 2)` triangles, `(N, 2)` particles and `h`, then runs.
+#[allow(clippy::too_many_arguments)]
 fn run_batch<'py>(
     py: Python<'py>,
     kernel: KernelChoice,
@@ -496,6 +571,7 @@ fn run_batch<'py>(
     h: &Bound<'py, PyAny>,
     precision: &str,
     entry: Entry,
+    out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let p = parse_precision(precision)?;
     let tris = read_rows(tris, "tris", &[3, 2], None, "(N, 3, 2)")?;
@@ -508,7 +584,7 @@ fn run_batch<'py>(
         xs: Particles::Rows(view::<Ix2>(&x)?),
         h: support(&h),
     };
-    run(py, kernel, &inputs, p, entry, "row")
+    run(py, kernel, &inputs, p, entry, "row", out)
 }
 
 /// Checks a mesh and one particle, then runs on its triangles.
@@ -539,7 +615,7 @@ fn run_mesh<'py>(
         xs: Particles::One(m.x),
         h: Support::One(m.h),
     };
-    run(py, kernel, &inputs, p, entry, "triangle")
+    run(py, kernel, &inputs, p, entry, "triangle", None)
 }
 
 /// A mesh's vertices `(V, 2)` and triangles `(T, 3)` (indices checked), and one particle.
@@ -708,7 +784,12 @@ impl Kernel {
     }
 
     /// M0 = ∫_T W for each row: tris (N, 3, 2), x (N, 2), h scalar or (N,) -> (N,).
-    #[pyo3(signature = (tris, x, h, *, precision = "exact"))]
+    ///
+    /// out: an optional float64 C-contiguous array of shape (N,) to write into (and return)
+    /// instead of a new one; the same for the other batch methods with a tuple of their
+    /// results' shapes. Its contents are unspecified after an error.
+    #[pyo3(signature = (tris, x, h, *, precision = "exact", out = None))]
+    #[allow(clippy::too_many_arguments)]
     fn value<'py>(
         &self,
         py: Python<'py>,
@@ -716,12 +797,15 @@ impl Kernel {
         x: &Bound<'py, PyAny>,
         h: &Bound<'py, PyAny>,
         precision: &str,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        run_batch(py, self.choice, tris, x, h, precision, Entry::Value)
+        run_batch(py, self.choice, tris, x, h, precision, Entry::Value, out)
     }
 
-    /// (M0 (N,), G0 (N, 2)): M0 = ∫_T W and G0 = ∫_T ∇ₓW for each row.
-    #[pyo3(signature = (tris, x, h, *, precision = "exact"))]
+    /// (M0 (N,), G0 (N, 2)): M0 = ∫_T W and G0 = ∫_T ∇ₓW for each row. out: an optional
+    /// tuple (M0, G0) of float64 C-contiguous arrays to write into (see value()).
+    #[pyo3(signature = (tris, x, h, *, precision = "exact", out = None))]
+    #[allow(clippy::too_many_arguments)]
     fn value_and_gradient<'py>(
         &self,
         py: Python<'py>,
@@ -729,13 +813,26 @@ impl Kernel {
         x: &Bound<'py, PyAny>,
         h: &Bound<'py, PyAny>,
         precision: &str,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        run_batch(py, self.choice, tris, x, h, precision, Entry::ValueGradient)
+        run_batch(
+            py,
+            self.choice,
+            tris,
+            x,
+            h,
+            precision,
+            Entry::ValueGradient,
+            out,
+        )
     }
 
     /// (V (N, 3), G (N, 3, 2), M0 (N,), G0 (N, 2)): the barycentric weights
-    /// Vᵢ = ∫_T λᵢ W, Gᵢ = ∫_T λᵢ ∇ₓW, and M0 = Σ Vᵢ, G0 = Σ Gᵢ for each row.
-    #[pyo3(signature = (tris, x, h, *, precision = "exact"))]
+    /// Vᵢ = ∫_T λᵢ W, Gᵢ = ∫_T λᵢ ∇ₓW, and M0 = Σ Vᵢ, G0 = Σ Gᵢ for each row. out: an optional
+    /// tuple (V, G, M0, G0) of float64 C-contiguous arrays to write into (see value()): a
+    /// loop over steps then allocates nothing.
+    #[pyo3(signature = (tris, x, h, *, precision = "exact", out = None))]
+    #[allow(clippy::too_many_arguments)]
     fn integrate<'py>(
         &self,
         py: Python<'py>,
@@ -743,8 +840,9 @@ impl Kernel {
         x: &Bound<'py, PyAny>,
         h: &Bound<'py, PyAny>,
         precision: &str,
+        out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        run_batch(py, self.choice, tris, x, h, precision, Entry::Full)
+        run_batch(py, self.choice, tris, x, h, precision, Entry::Full, out)
     }
 
     /// value() of one particle x (2,) against every triangle of a mesh: vertices (V, 2),

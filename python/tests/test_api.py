@@ -141,3 +141,58 @@ def test_stubs_match_the_module(tmp_path):
         cwd=tmp_path,  # (not site-packages: mypy would take its modules for the user's)
     )
     assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_out_arrays_are_written_and_returned():
+    k = si.Kernel("wendland4")
+    for precision in ["exact", "fast"]:
+        want = k.integrate(TRIS, X, 0.5, precision=precision)
+        out = (np.full((2, 3), np.nan), np.full((2, 3, 2), np.nan), np.full(2, np.nan), np.full((2, 2), np.nan))
+        got = k.integrate(TRIS, X, 0.5, precision=precision, out=out)
+        assert all(a is b for a, b in zip(got, out))
+        assert all(np.array_equal(a, b) for a, b in zip(got, want))
+        m0 = np.empty(2)
+        assert k.value(TRIS, X, 0.5, precision=precision, out=m0) is m0
+        assert np.array_equal(m0, want[2])
+        vg = (np.empty(2), np.empty((2, 2)))
+        r = k.value_and_gradient(TRIS, X, 0.5, precision=precision, out=vg)
+        assert r[0] is vg[0] and r[1] is vg[1] and np.array_equal(vg[1], want[3])
+    g = si.Kernel.gaussian(2.0)
+    m0 = np.empty(2)
+    assert np.array_equal(g.value(TRIS, X, 0.5, out=m0), g.value(TRIS, X, 0.5))
+
+
+@pytest.mark.parametrize(
+    "method, out, msg",
+    [
+        ("value", np.empty(3), r"out must have shape \(2,\), got \(3,\)"),
+        ("value", np.empty(2, dtype=np.float32), r"out must be a float64 array of shape \(2,\)"),
+        ("value", [0.0, 0.0], r"out must be a float64 array"),
+        ("value", np.empty(4)[::2], "out must be C-contiguous"),
+        ("value_and_gradient", np.empty(2), r"out must be a tuple of 2 float64 arrays of shapes \(2,\), \(2, 2\)"),
+        ("value_and_gradient", (np.empty(2),), "out must be a tuple of 2"),
+        ("value_and_gradient", (np.empty(2), np.empty((2, 3))), r"out\[1\] must have shape \(2, 2\), got \(2, 3\)"),
+        ("integrate", (np.empty((2, 3)), np.empty((2, 3, 2)), np.empty(2), np.empty((2, 2), order="F")), r"out\[3\] must be C-contiguous"),
+    ],
+)
+def test_bad_out_arrays(method, out, msg):
+    with pytest.raises(ValueError, match=msg):
+        getattr(si.Kernel("wendland4"), method)(TRIS, X, 0.5, out=out)
+
+
+def test_out_must_be_writeable_and_apart_from_the_inputs():
+    k = si.Kernel("wendland4")
+    ro = np.empty(2)
+    ro.flags.writeable = False
+    with pytest.raises(ValueError, match="cannot be written"):
+        k.value(TRIS, X, 0.5, out=ro)
+    h = np.full(2, 0.5)
+    with pytest.raises(ValueError, match="overlaps an input"):
+        k.value(TRIS, X, h, out=h)
+    same = np.empty(2)
+    with pytest.raises(ValueError, match="another output"):
+        k.value_and_gradient(TRIS, X, 0.5, out=(same, np.empty((2, 2))))  # fine
+        m = np.empty((2, 2))
+        k.value_and_gradient(TRIS, X, 0.5, out=(m[:, 0].copy(), m))  # fine too
+        both = np.empty((2, 2))
+        k.value_and_gradient(TRIS, X, 0.5, out=(both.reshape(-1)[:2], both))
