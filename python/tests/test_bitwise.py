@@ -165,21 +165,13 @@ def test_region_equals_the_rust_mesh_entry_point(reference, name, precision):
         want = reference.region(name, precision, vertices, tris, x, h, w)
         assert isinstance(m0, float) and g0.shape == (2,) and g0.dtype == np.float64
         assert same_bits(np.array([m0, *g0]), want)
-        # and, as integrals, the sum of the triangles' (to rounding; a repeated triangle with
-        # Fast is the xfail below)
-        if precision == "fast" and len(set(w.tolist())) < len(w):
-            continue
+        # and, as integrals, the sum of the triangles' (to rounding)
         m, g = k.mesh_value_and_gradient(vertices, tris[w], x, h)
         assert abs(m.sum() - m0) < 1e-12 and np.max(np.abs(g.sum(axis=0) - g0)) < 1e-10
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="integrals library (found by this test): region_value_and_gradient_with(.., "
-    "Precision::Fast) counted an edge of a triangle named twice after a neighbour that "
-    "cancelled it once too often; non-strict: passes once the fix in integrals/src/mesh.rs lands",
-)
 def test_fast_region_counts_a_repeated_triangle_twice():
+    # (found by this suite: Fast counted it three times next to a neighbour, fixed in b4236f3)
     vertices, tris = wall_mesh()
     k = si.Kernel("wendland2")
     x, which = np.array([0.05, -0.1]), [0, 1, 2, 3, 3]
