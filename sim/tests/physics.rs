@@ -735,3 +735,77 @@ fn a_turning_paddle_keeps_the_water_out_and_feels_its_drag() {
     let torque = later.iter().sum::<f64>() / later.len() as f64;
     assert!(torque < 0.0, "mean torque {torque}");
 }
+
+/// The piston wave maker at quick resolution (`scenes/wave-maker.toml`, 20 particles per
+/// depth): zero penetrations into the paddle and the tank, `bodies.csv` follows the piston
+/// (`x = (S/2) sin ω(t − t₀)`), and the gauge three depths away sees waves of about the height
+/// of linear wave maker theory (Biesel: `H = 1.015 S` here). Measured at this resolution: the
+/// first complete wave 47 mm against 40.6 mm (+16 %); the bar here is 25 % (the 10 %
+/// is for the full resolution, scene header).
+#[test]
+fn a_piston_makes_waves_of_the_linear_theory_s_height() {
+    use sim::validate::waves;
+    let run = quick("wave-maker", None);
+    assert_eq!(run.summary.status, "ok");
+    assert_eq!(run.summary.penetrations, 0);
+    let (scene, r) = (&run.scene, &run.scene.reference);
+    assert_eq!(run.scene.reference_text["kind"], "piston");
+    let m = scene.solids[1].motion.expect("the paddle moves");
+    let (t0, omega) = (r["start"], 2.0 * std::f64::consts::PI / r["period"]);
+    assert_eq!((m.start_time, m.amplitude.x), (t0, r["stroke"] / 2.0));
+    assert!((m.angular_frequency - omega).abs() < 1e-12);
+    for (_, c) in &run.bodies {
+        let tau = (c[0] - t0).max(0.0);
+        let want = 0.5 * r["stroke"] * (omega * tau).sin();
+        assert!(
+            (c[1] - want).abs() < 1e-12,
+            "x at {}: {} vs {want}",
+            c[0],
+            c[1]
+        );
+        if c[0] > t0 {
+            let v = 0.5 * r["stroke"] * omega * (omega * tau).cos();
+            assert!((c[4] - v).abs() < 1e-12, "vx at {}", c[0]);
+        }
+    }
+    // The gauge's elevation record: the top of the wet column, from the still level before
+    // the paddle starts.
+    let mut times: Vec<f64> = run.probes.iter().map(|p| p.0).collect();
+    times.dedup();
+    let level: Vec<(f64, f64)> = times
+        .iter()
+        .filter_map(|&t| {
+            let mut col: Vec<(f64, bool)> = run
+                .probes
+                .iter()
+                .filter(|p| p.0 == t && p.1 == "gauge")
+                .map(|p| (p.3, p.4.is_some()))
+                .collect();
+            col.sort_by(|a, b| a.0.total_cmp(&b.0));
+            waves::column_top(&col).map(|y| (t, y))
+        })
+        .collect();
+    let still: Vec<f64> = level
+        .iter()
+        .filter(|p| p.0 >= scene.settle_time && p.0 < t0)
+        .map(|p| p.1)
+        .collect();
+    let still = still.iter().sum::<f64>() / still.len() as f64;
+    let eta: Vec<(f64, f64)> = level.iter().map(|&(t, y)| (t, y - still)).collect();
+    let (depth, g) = (r["depth"], scene.gravity.norm());
+    let k = waves::wave_number(omega, depth, g);
+    let want = waves::piston_transfer(k * depth) * r["stroke"];
+    let kd = k * depth;
+    let cg = 0.5 * omega / k * (1.0 + 2.0 * kd / (2.0 * kd).sinh());
+    let front = t0 + r["gauge"] / cg;
+    let heights = waves::wave_heights(&eta, front + 0.5 * r["period"], scene.end_time);
+    assert!(
+        !heights.is_empty(),
+        "no complete wave at the gauge: {eta:?}"
+    );
+    let (t, h) = heights[0];
+    assert!(
+        (h / want - 1.0).abs() < 0.25,
+        "first wave (from t = {t}): H = {h}, linear theory {want}"
+    );
+}

@@ -38,6 +38,14 @@ pub use probes::Probe;
 pub use solids::{BoundaryTriangle, Motion, SolidSpec, SurfaceVelocity};
 pub use solver::SolverParams;
 
+/// A value of a `[reference]` table: a number or a word.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum ReferenceValue {
+    Number(f64),
+    Text(String),
+}
+
 /// The built-in scenes, by name, as shipped in `scenes/`.
 pub const BUILTIN: &[(&str, &str)] = &[
     (
@@ -59,6 +67,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../scenes/archimedes.toml"),
     ),
     ("stirrer", include_str!("../../../scenes/stirrer.toml")),
+    (
+        "wave-maker",
+        include_str!("../../../scenes/wave-maker.toml"),
+    ),
     (
         "poiseuille",
         include_str!("../../../scenes/poiseuille.toml"),
@@ -93,10 +105,10 @@ struct SceneFile {
     dam_break: Option<dam_break::DamBreakFile>,
     #[serde(default)]
     probes: Vec<probes::ProbeFile>,
-    /// A validation scene's analytic parameters (numbers by name), for the validation and any
-    /// user's script; the simulator itself reads none of them.
+    /// A validation scene's analytic parameters (numbers or words by name), for the
+    /// validation and any user's script; the simulator itself reads none of them.
     #[serde(default)]
-    reference: std::collections::BTreeMap<String, Spanned<f64>>,
+    reference: std::collections::BTreeMap<String, Spanned<ReferenceValue>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -249,6 +261,8 @@ pub struct Scene {
     /// The `[reference]` table of a validation scene: the parameters of its analytic
     /// reference, by name (finite numbers; empty for other scenes).
     pub reference: std::collections::BTreeMap<String, f64>,
+    /// The words of that table (e.g. the wave maker's `kind = "piston"`).
+    pub reference_text: std::collections::BTreeMap<String, String>,
     /// Whether the domain is periodic along x and along y (`domain.periodic`).
     pub periodic: [bool; 2],
 }
@@ -428,11 +442,19 @@ impl Scene {
         let dam_break = dam_break::dam_break(&c, &file.dam_break)?;
         let probes = probes::probes(&c, &file.probes, (dmin, dmax))?;
         let mut reference = std::collections::BTreeMap::new();
+        let mut reference_text = std::collections::BTreeMap::new();
         for (key, value) in &file.reference {
-            if !value.get_ref().is_finite() {
-                return Err(c.err(value.span(), format!("reference.{key} must be finite")));
+            match value.get_ref() {
+                ReferenceValue::Number(v) if !v.is_finite() => {
+                    return Err(c.err(value.span(), format!("reference.{key} must be finite")));
+                }
+                ReferenceValue::Number(v) => {
+                    reference.insert(key.clone(), *v);
+                }
+                ReferenceValue::Text(t) => {
+                    reference_text.insert(key.clone(), t.clone());
+                }
             }
-            reference.insert(key.clone(), *value.get_ref());
         }
         Ok(Scene {
             name,
@@ -461,6 +483,7 @@ impl Scene {
             dam_break,
             probes,
             reference,
+            reference_text,
             periodic,
         })
     }

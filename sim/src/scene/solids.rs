@@ -43,6 +43,7 @@ pub(super) struct MotionFile {
     pub angle_amplitude: Option<Spanned<f64>>,
     pub angle_phase: Option<Spanned<f64>>,
     pub centre: Option<Spanned<[f64; 2]>>,
+    pub start_time: Option<Spanned<f64>>,
 }
 
 /// A prescribed rigid motion of a solid's geometry (`[boundaries.motion]`): every point `x₀`
@@ -52,7 +53,8 @@ pub(super) struct MotionFile {
 /// D(t) = V t + A ∘ (sin(ω t + φ) − sin φ)           (per axis: a piston, a shaker)
 /// θ(t) = Ω t + Θ (sin(ω t + φ_θ) − sin φ_θ)         (a stirrer; a flap about its hinge c)
 /// ```
-/// so that it starts where it is declared. Its velocity field is rigid:
+/// so that it starts where it is declared; `t` counts from `start_time` (the solid is at rest
+/// before it: the water may settle first). Its velocity field is rigid:
 /// `v(x) = D'(t) + θ'(t) × (x − c − D(t))`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Motion {
@@ -72,11 +74,26 @@ pub struct Motion {
     pub angle_phase: f64,
     /// `c`: the point the rotation turns about, as declared (it moves with `D`).
     pub centre: P2,
+    /// When the motion starts (s).
+    pub start_time: f64,
 }
 
 impl Motion {
+    /// The motion's own clock at the simulation's time `t`: zero until it starts.
+    #[inline]
+    fn clock(&self, t: f64) -> f64 {
+        (t - self.start_time).max(0.0)
+    }
+
+    /// Whether it has started by `t` (its velocity is zero before).
+    #[inline]
+    fn started(&self, t: f64) -> bool {
+        t >= self.start_time
+    }
+
     /// `D(t)`.
     pub fn displacement(&self, t: f64) -> V2 {
+        let t = self.clock(t);
         let w = self.angular_frequency;
         let wave = |a: f64, p: f64| {
             if a == 0.0 {
@@ -94,6 +111,10 @@ impl Motion {
 
     /// `D'(t)`.
     pub fn translation_velocity(&self, t: f64) -> V2 {
+        if !self.started(t) {
+            return V2::zeros();
+        }
+        let t = self.clock(t);
         let w = self.angular_frequency;
         let wave = |a: f64, p: f64| {
             if a == 0.0 {
@@ -111,6 +132,7 @@ impl Motion {
 
     /// `θ(t)`.
     pub fn angle(&self, t: f64) -> f64 {
+        let t = self.clock(t);
         let a = self.angle_amplitude;
         let wave = if a == 0.0 {
             0.0
@@ -122,6 +144,10 @@ impl Motion {
 
     /// `θ'(t)`.
     pub fn angular_rate(&self, t: f64) -> f64 {
+        if !self.started(t) {
+            return 0.0;
+        }
+        let t = self.clock(t);
         let a = self.angle_amplitude;
         let wave = if a == 0.0 {
             0.0
@@ -407,6 +433,11 @@ fn motion(c: &Ctx, m: &Spanned<MotionFile>, what: &str) -> Result<Motion, SceneE
     let angular_velocity = number("angular_velocity", &f.angular_velocity)?.unwrap_or(0.0);
     let angle_amplitude = number("angle_amplitude", &f.angle_amplitude)?.unwrap_or(0.0);
     let angle_phase = number("angle_phase", &f.angle_phase)?.unwrap_or(0.0);
+    let start_time = number("start_time", &f.start_time)?.unwrap_or(0.0);
+    if start_time < 0.0 {
+        let span = f.start_time.as_ref().map_or(m.span(), |s| s.span());
+        return Err(c.err(span, format!("{what}.start_time must not be negative")));
+    }
     let waves = amplitude != V2::zeros() || angle_amplitude != 0.0;
     let angular_frequency = match (angular_frequency, waves) {
         (Some(w), true) if w > 0.0 => w,
@@ -458,6 +489,7 @@ fn motion(c: &Ctx, m: &Spanned<MotionFile>, what: &str) -> Result<Motion, SceneE
         angle_amplitude,
         angle_phase,
         centre,
+        start_time,
     };
     if motion.max_speed(1.0) == 0.0 {
         return Err(c.err(

@@ -549,4 +549,30 @@ output_interval = 0.05
         }
         assert!(near > 50, "{near} particles see the post");
     }
+
+    /// A moving solid that runs into another one stops the run with an error naming both, the
+    /// time and the corner (contact between solids is not modelled), and not before.
+    #[test]
+    fn solids_that_would_overlap_stop_the_run() {
+        let src = SCENE.replace(
+            "velocity = [0.3, -0.1]\nangular_velocity = 2.0\ncentre = [0.5, 0.5]",
+            "[boundaries.motion]\nvelocity = [2.0, 0.0]",
+        );
+        let scene = Scene::parse(&src, "crash.toml", &Overrides::default()).unwrap();
+        let mut sim = Sim::<Wendland4>::new(&scene);
+        let err = loop {
+            match sim.step(0.01) {
+                Ok(_) => assert!(sim.time < 0.5, "no overlap by t = {}", sim.time),
+                Err(e) => break e,
+            }
+        };
+        // The post's right side (x = 0.6 + 2t) reaches the box's wall at x = 1 at t = 0.2.
+        assert!(err.time > 0.2 - 1e-9 && err.time < 0.25, "{err}");
+        let msg = err.to_string();
+        assert!(msg.contains("solids `post` and `box` overlap"), "{msg}");
+        assert!(
+            msg.contains("contact between solids is not modelled"),
+            "{msg}"
+        );
+    }
 }

@@ -103,7 +103,7 @@ impl std::fmt::Display for BlowUp {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "simulation blew up at t = {:.6} s (step {}): {}",
+            "simulation stopped at t = {:.6} s (step {}): {}",
             self.time, self.step, self.reason
         )
     }
@@ -385,8 +385,17 @@ impl<K: Kernel> Sim<K> {
             .for_each(|(x, v)| *x += v * dt);
         // Moving solids to where their motions have them at the step's end.
         let end = self.time + dt;
-        for s in self.solids.iter_mut().filter(|s| s.moves()) {
-            s.move_to(end);
+        if self.solids.iter().any(|s| s.moves()) {
+            for s in self.solids.iter_mut().filter(|s| s.moves()) {
+                s.move_to(end);
+            }
+            if let Some(reason) = solid::overlap(&self.solids) {
+                return Err(BlowUp {
+                    time: end,
+                    step: self.steps + 1,
+                    reason,
+                });
+            }
         }
         let penetrations = self.resolve_penetrations();
         self.penetrations += penetrations;

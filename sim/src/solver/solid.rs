@@ -227,6 +227,51 @@ pub(super) fn inside(solids: &[Solid], p: P2) -> bool {
     })
 }
 
+/// Whether a moving solid overlaps another one where they are now: a corner of one inside a
+/// triangle of the other (either way round; corners on a boundary do not count, so solids
+/// may touch). Contact between solids is not modelled: the message names both and the
+/// corner.
+pub(super) fn overlap(solids: &[Solid]) -> Option<String> {
+    let strictly_inside = |s: &Solid, p: P2| {
+        let p = s.to_solid(p);
+        s.grid.near(p).iter().any(|&t| {
+            let c = &s.mesh.corners[t as usize];
+            let o = |a: P2, b: P2| geometry::orient(a, b, p);
+            let (d0, d1, d2) = (o(c[0], c[1]), o(c[1], c[2]), o(c[2], c[0]));
+            (d0 > 0.0 && d1 > 0.0 && d2 > 0.0) || (d0 < 0.0 && d1 < 0.0 && d2 < 0.0)
+        })
+    };
+    for (i, a) in solids.iter().enumerate().filter(|(_, s)| s.moves()) {
+        for (j, b) in solids.iter().enumerate() {
+            if i == j || (b.moves() && j < i) {
+                continue;
+            }
+            // (Only corners within the other's box can be inside it.)
+            let world_box = |s: &Solid| {
+                let c: Vec<P2> = (0..s.mesh.corners.len())
+                    .flat_map(|t| s.world_corners(t))
+                    .collect();
+                geometry::bbox(&c)
+            };
+            let (lo, hi) = world_box(a);
+            let within = |p: &P2| p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y;
+            for (x, y) in [(a, b), (b, a)] {
+                let hit = (0..x.mesh.corners.len())
+                    .flat_map(|t| x.world_corners(t))
+                    .filter(|p| std::ptr::eq(x, a) || within(p))
+                    .find(|&p| strictly_inside(y, p));
+                if let Some(p) = hit {
+                    return Some(format!(
+                        "solids `{}` and `{}` overlap (a corner of `{}` at ({:.6}, {:.6}) is inside `{}`); contact between solids is not modelled",
+                        a.name, b.name, x.name, p.x, p.y, y.name
+                    ));
+                }
+            }
+        }
+    }
+    None
+}
+
 /// The closest point on the surface of the walls among the surface edges of the triangles
 /// near `p` (those of all solids when none of them has a surface edge), with the outward unit
 /// normal there, and the index of its solid; ties go to the first solid in order.
@@ -278,6 +323,7 @@ mod tests {
             angle_amplitude: 0.2,
             angle_phase: 0.3,
             centre: P2::new(0.5, 0.25),
+            start_time: 0.0,
         }
     }
 
@@ -305,6 +351,22 @@ mod tests {
         assert_eq!(start.angle, 0.0);
         assert!((start.to_world(p0) - p0).norm() < 1e-15);
         assert_eq!(m.displacement(0.0), V2::zeros());
+        // A motion that starts later is the same motion, shifted, and at rest before.
+        let late = Motion {
+            start_time: 0.8,
+            ..m
+        };
+        for t in [0.0, 0.5, 0.79] {
+            assert_eq!(Pose::of(&late, t), Pose::IDENTITY, "t = {t}");
+            let v = late.surface_velocity(t);
+            assert_eq!((v.v, v.omega), (V2::zeros(), 0.0), "t = {t}");
+        }
+        let (a, b) = (Pose::of(&late, 2.3), Pose::of(&m, 2.3 - 0.8));
+        assert!((a.angle - b.angle).abs() < 1e-15);
+        assert!((a.translation - b.translation).norm() < 1e-15);
+        let (a, b) = (late.surface_velocity(2.3), m.surface_velocity(2.3 - 0.8));
+        assert!((a.v - b.v).norm() < 1e-15 && (a.omega - b.omega).abs() < 1e-15);
+        assert!((a.centre - b.centre).norm() < 1e-15);
     }
 
     /// The velocity field is the time derivative of the points' paths (central differences,

@@ -21,6 +21,7 @@ use crate::scene::{self, BoundaryModel, Overrides, Scene};
 
 mod dam_break;
 mod hydrostatic;
+pub mod waves;
 
 pub use dam_break::{dimensionless_time, front};
 pub use hydrostatic::{floor_probes, hydrostatic, Hydrostatic};
