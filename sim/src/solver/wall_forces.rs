@@ -182,8 +182,15 @@ mod tests {
     /// fluid's own pressure terms are antisymmetric and central in each pair, so what the
     /// fluid receives from the solve is what the walls give it. Measured on the fluid's
     /// velocities (not on the wall terms), for every boundary model, in a dam break under way.
+    /// The same with a moving solid (`stirrer`: a paddle turning about its centre, its torque
+    /// taken about its moving reference point, moved here to the origin's).
     #[test]
     fn the_solves_move_the_fluid_by_what_the_walls_receive() {
+        balance("dam-break");
+        balance("stirrer");
+    }
+
+    fn balance(name: &str) {
         for model in [
             BoundaryModel::Mirror,
             BoundaryModel::MlsContact,
@@ -194,7 +201,7 @@ mod tests {
                 model: Some(model),
                 ..Default::default()
             };
-            let scene = scene::load("dam-break", &ov).unwrap();
+            let scene = scene::load(name, &ov).unwrap();
             let mut sim = Sim::<Wendland4>::new(&scene);
             for _ in 0..20 {
                 sim.step(f64::INFINITY).unwrap();
@@ -217,9 +224,15 @@ mod tests {
                     lscale += f.x[i].coords.norm() * d.norm();
                 }
                 let force: V2 = loads.iter().map(|l| l.0).sum();
-                let torque: f64 = loads.iter().map(|l| l.1).sum();
+                // (Each solid's torque about its reference point, about the origin.)
+                let torque: f64 = loads
+                    .iter()
+                    .zip(&sim.solids)
+                    .map(|(l, s)| l.1 + s.reference.coords.perp(&l.0))
+                    .sum();
+                assert!(sim.solids.iter().any(|s| s.moves()) == (name == "stirrer"));
                 let what = format!(
-                    "{} {}",
+                    "{name} {} {}",
                     model.name(),
                     if density { "density" } else { "divergence" }
                 );
