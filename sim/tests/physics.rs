@@ -809,3 +809,41 @@ fn a_piston_makes_waves_of_the_linear_theory_s_height() {
         "first wave (from t = {t}): H = {h}, linear theory {want}"
     );
 }
+
+/// A free body (`scenes/floating-box.toml`, a square of half the water's density released
+/// above its equilibrium) at quick resolution: no particle enters it, it neither sinks nor
+/// leaves the water, and it turns to the equilibrium of a floating square at this density, a
+/// diagonal vertical (45°; metacentric stability, scene header), with its centre on the still
+/// level. Measured: mean angle 0.78 rad, centre 3.5 mm above the still level over t ≥ 2 s.
+#[test]
+fn a_half_density_square_floats_turned_on_its_corner() {
+    let run = quick("floating-box", None);
+    assert_eq!(run.summary.status, "ok");
+    assert_eq!(run.summary.penetrations, 0);
+    let r = &run.scene.reference;
+    assert_eq!(r["density_ratio"] * run.scene.rest_density, 500.0);
+    let body = run.scene.solids[1].body.expect("a free body");
+    assert_eq!(body.density, Some(500.0));
+    let late: Vec<_> = run
+        .bodies
+        .iter()
+        .filter(|b| b.1[0] >= run.scene.statistics_from)
+        .collect();
+    assert!(late.len() >= 20);
+    let mean = |k: usize| late.iter().map(|b| b.1[k]).sum::<f64>() / late.len() as f64;
+    let (y, angle) = (mean(2), mean(3).abs());
+    let quarter = std::f64::consts::FRAC_PI_4;
+    assert!((angle - quarter).abs() < 0.15, "mean angle {angle} rad");
+    assert!(
+        (y - r["still_level"]).abs() < 0.1 * r["side"],
+        "centre at {y}"
+    );
+    for b in &run.bodies {
+        assert!(
+            (b.1[2] - r["still_level"]).abs() < r["side"],
+            "at t = {}: {}",
+            b.1[0],
+            b.1[2]
+        );
+    }
+}

@@ -445,3 +445,44 @@ fn a_solid_may_move_and_bad_motions_are_errors_at_their_table() {
         "{e}"
     );
 }
+
+/// `[boundaries.body]`: a free body needs exactly one of `density` or `mass`, positive, and
+/// cannot also have a prescribed motion or a surface velocity.
+#[test]
+fn a_free_body_needs_its_mass_and_nothing_that_moves_it_otherwise() {
+    let floor = "polygon = [[-0.1, -0.1], [1.1, -0.1], [1.1, 0.0], [-0.1, 0.0], [-0.1, -0.1]]";
+    let with = |body: &str| GOOD.replacen(floor, &format!("{floor}\n{body}"), 1);
+    let s = parse(&with("[boundaries.body]\ndensity = 500.0\nrotates = false")).unwrap();
+    let b = s.solids[0].body.expect("a body");
+    assert_eq!(
+        (b.density, b.mass, b.rotates, b.vertical_only),
+        (Some(500.0), None, false, false)
+    );
+    for (body, message) in [
+        ("[boundaries.body]\n", "exactly one of `density`"),
+        (
+            "[boundaries.body]\ndensity = 1.0\nmass = 2.0",
+            "exactly one of `density`",
+        ),
+        (
+            "[boundaries.body]\ndensity = -1.0",
+            "body.density must be positive",
+        ),
+        (
+            "[boundaries.body]\nmass = nan",
+            "body.mass must be positive",
+        ),
+        (
+            "[boundaries.body]\ndensity = 1.0\n[boundaries.motion]\nvelocity = [1.0, 0.0]",
+            "cannot be given with `[boundaries.body]`",
+        ),
+        (
+            "velocity = [1.0, 0.0]\n[boundaries.body]\ndensity = 1.0",
+            "cannot be given with `[boundaries.body]`",
+        ),
+    ] {
+        let e = parse(&with(body)).expect_err(body);
+        assert!(e.message.contains(message), "{body}: {e}");
+        assert!(e.location.is_some(), "{body}: {e}");
+    }
+}

@@ -35,7 +35,7 @@ mod solver;
 pub use dam_break::DamBreak;
 pub use physics::{not_compact, scene_kernel, BoundaryModel, KernelChoice};
 pub use probes::Probe;
-pub use solids::{BoundaryTriangle, Motion, SolidSpec, SurfaceVelocity};
+pub use solids::{BodySpec, BoundaryTriangle, Motion, SolidSpec, SurfaceVelocity};
 pub use solver::SolverParams;
 
 /// A value of a `[reference]` table: a number or a word.
@@ -67,6 +67,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         include_str!("../../../scenes/archimedes.toml"),
     ),
     ("stirrer", include_str!("../../../scenes/stirrer.toml")),
+    (
+        "floating-box",
+        include_str!("../../../scenes/floating-box.toml"),
+    ),
     (
         "wave-maker",
         include_str!("../../../scenes/wave-maker.toml"),

@@ -29,6 +29,32 @@ pub(super) struct BoundaryFile {
     pub centre: Option<Spanned<[f64; 2]>>,
     /// A prescribed motion of the geometry (`[boundaries.motion]`).
     pub motion: Option<Spanned<MotionFile>>,
+    /// A free body, moved by the fluid and gravity (`[boundaries.body]`).
+    pub body: Option<Spanned<BodyFile>>,
+}
+
+/// `[boundaries.body]`: the solid is a free rigid body.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(super) struct BodyFile {
+    pub density: Option<Spanned<f64>>,
+    pub mass: Option<Spanned<f64>>,
+    pub rotates: Option<bool>,
+    pub vertical_only: Option<bool>,
+}
+
+/// A free rigid body (`[boundaries.body]`): its mass per unit depth (from `density` times the
+/// area of its triangles, or `mass`), and its constraints.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodySpec {
+    /// Its density (kg/m³), when given (the mass is then density × area).
+    pub density: Option<f64>,
+    /// Its mass per unit depth, when given instead.
+    pub mass: Option<f64>,
+    /// Whether it may turn (`rotates`, default true).
+    pub rotates: bool,
+    /// Whether it moves vertically only (`vertical_only`, default false).
+    pub vertical_only: bool,
 }
 
 /// `[boundaries.motion]`: the solid's geometry moves rigidly, as a function of time.
@@ -228,6 +254,8 @@ pub struct SolidSpec {
     pub velocity: SurfaceVelocity,
     /// Its prescribed motion (`[boundaries.motion]`; none: the geometry stays put).
     pub motion: Option<Motion>,
+    /// A free body (`[boundaries.body]`).
+    pub body: Option<BodySpec>,
 }
 
 /// A boundary triangle with its origin.
@@ -386,11 +414,44 @@ pub(super) fn solids(
                 Some(motion(c, m, &what)?)
             }
         };
+        let body = match &b.body {
+            None => None,
+            Some(bf) => {
+                if b.velocity.is_some() || b.angular_velocity.is_some() || b.motion.is_some() {
+                    return Err(c.err(
+                        bf.span(),
+                        format!("{what}: a free body moves as the fluid and gravity push it; `velocity`, `angular_velocity` and `[boundaries.motion]` cannot be given with `[boundaries.body]`"),
+                    ));
+                }
+                let f = bf.get_ref();
+                let pos = |key: &str, v: &Option<Spanned<f64>>| match v {
+                    None => Ok(None),
+                    Some(x) if x.get_ref().is_finite() && *x.get_ref() > 0.0 => {
+                        Ok(Some(*x.get_ref()))
+                    }
+                    Some(x) => Err(c.err(x.span(), format!("{what}: body.{key} must be positive"))),
+                };
+                let (density, mass) = (pos("density", &f.density)?, pos("mass", &f.mass)?);
+                if density.is_some() == mass.is_some() {
+                    return Err(c.err(
+                        bf.span(),
+                        format!("{what}: a body needs exactly one of `density` (kg/m^3) or `mass` (kg per unit depth)"),
+                    ));
+                }
+                Some(BodySpec {
+                    density,
+                    mass,
+                    rotates: f.rotates.unwrap_or(true),
+                    vertical_only: f.vertical_only.unwrap_or(false),
+                })
+            }
+        };
         solids.push(SolidSpec {
             name: label,
             reference,
             velocity: SurfaceVelocity { v, omega, centre },
             motion,
+            body,
         });
     }
     // Boundary polygons must not overlap each other.

@@ -388,6 +388,7 @@ impl<K: Kernel> Sim<K> {
         if self.solids.iter().any(|s| s.moves()) {
             for s in self.solids.iter_mut().filter(|s| s.moves()) {
                 s.move_to(end);
+                s.drift(dt);
             }
             if let Some(reason) = solid::overlap(&self.solids) {
                 return Err(BlowUp {
@@ -412,6 +413,12 @@ impl<K: Kernel> Sim<K> {
         let (divergence_iterations, cap2) = self.solve_divergence(dt);
         let divergence = self.pressure_loads(false);
         self.set_loads([friction, density, divergence]);
+        // Free bodies: the step's loads and gravity change their velocities (what the fluid
+        // received from them, it gave them back).
+        let g = self.forces.gravity.g;
+        for s in self.solids.iter_mut().filter(|s| s.body.is_some()) {
+            s.kick(g, dt);
+        }
         if self.time < self.settle_time {
             let f = 1.0 / (1.0 + dt * 20.0 / self.settle_time);
             self.fluid.v.par_iter_mut().for_each(|v| *v *= f);

@@ -15,7 +15,7 @@
 use crate::boundary::BoundaryMesh;
 use crate::geometry::{self, P2, V2};
 use crate::grid::{Cells, TriangleGrid};
-use crate::scene::{Motion, Scene, SurfaceVelocity};
+use crate::scene::{BodySpec, Motion, Scene, SurfaceVelocity};
 
 /// Where a solid is: `x_world = R(angle) x_solid + translation`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -57,6 +57,95 @@ impl Pose {
     }
 }
 
+/// A free rigid body's state (`[boundaries.body]`), per unit depth: moved by the force and
+/// torque the fluid exerts on it (the step's own loads, [`Solid::force`]) and gravity,
+/// explicitly (DFSPH's solves see its velocity at the start of the step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FreeBody {
+    /// Mass (kg per unit depth).
+    pub mass: f64,
+    /// Moment of inertia about the centre of mass (exact for its triangles).
+    pub inertia: f64,
+    /// The centre of mass as declared (the solid's own frame).
+    pub com_declared: P2,
+    /// The centre of mass now.
+    pub com: P2,
+    /// The angle turned from the declared geometry.
+    pub angle: f64,
+    /// The velocity of the centre of mass.
+    pub v: V2,
+    /// The rotation rate.
+    pub omega: f64,
+    /// Its constraints (`rotates`, `vertical_only`).
+    pub spec: BodySpec,
+}
+
+impl FreeBody {
+    /// A body at rest where it is declared, of the triangles `tris` (counter-clockwise).
+    pub fn new(spec: BodySpec, tris: &[[P2; 3]]) -> FreeBody {
+        // Area, centroid and the polar second moment about the origin of each triangle:
+        // `A/6 (|a|² + |b|² + |c|² + a·b + b·c + c·a)`.
+        let (mut area, mut first, mut second) = (0.0, V2::zeros(), 0.0);
+        for t in tris {
+            let (a, b, c) = (t[0].coords, t[1].coords, t[2].coords);
+            let at = 0.5 * geometry::orient(t[0], t[1], t[2]);
+            area += at;
+            first += (a + b + c) * (at / 3.0);
+            second += at / 6.0
+                * (a.norm_squared()
+                    + b.norm_squared()
+                    + c.norm_squared()
+                    + a.dot(&b)
+                    + b.dot(&c)
+                    + c.dot(&a));
+        }
+        let com = P2::from(first / area);
+        let density = spec
+            .density
+            .unwrap_or_else(|| spec.mass.unwrap_or(0.0) / area);
+        FreeBody {
+            mass: density * area,
+            inertia: density * (second - area * com.coords.norm_squared()),
+            com_declared: com,
+            com,
+            angle: 0.0,
+            v: V2::zeros(),
+            omega: 0.0,
+            spec,
+        }
+    }
+
+    /// Where the body is: `x = R(θ)(x₀ − c₀) + c`.
+    pub fn pose(&self) -> Pose {
+        Pose {
+            angle: self.angle,
+            translation: self.com.coords - rotate(self.angle, self.com_declared.coords),
+        }
+    }
+
+    /// Its velocity field.
+    pub fn velocity(&self) -> SurfaceVelocity {
+        SurfaceVelocity {
+            v: self.v,
+            omega: self.omega,
+            centre: self.com,
+        }
+    }
+
+    /// The change of its velocity over `dt` under the force `f` and the torque `torque`
+    /// (about its centre of mass) and gravity `g`, within its constraints.
+    pub fn accelerate(&mut self, f: V2, torque: f64, g: V2, dt: f64) {
+        let mut dv = (f / self.mass + g) * dt;
+        if self.spec.vertical_only {
+            dv.x = 0.0;
+        }
+        self.v += dv;
+        if self.spec.rotates {
+            self.omega += torque / self.inertia * dt;
+        }
+    }
+}
+
 /// `v` turned by `angle`.
 #[inline]
 fn rotate(angle: f64, v: V2) -> V2 {
@@ -78,6 +167,8 @@ pub struct Solid {
     pub pose: Pose,
     /// Its prescribed motion (none: it stays put).
     pub motion: Option<Motion>,
+    /// Or it is a free body.
+    pub body: Option<FreeBody>,
     /// The point about which [`Solid::torque`] is taken (the scene's `reference`), where it is
     /// now (it moves with the solid).
     pub reference: P2,
@@ -98,7 +189,7 @@ impl Solid {
     /// Whether its geometry moves.
     #[inline]
     pub fn moves(&self) -> bool {
-        self.motion.is_some()
+        self.motion.is_some() || self.body.is_some()
     }
 
     /// A world point in the solid's frame (the point itself for a solid that stays put).
@@ -146,6 +237,27 @@ impl Solid {
         }
     }
 
+    /// Moves a free body on by `dt` at its current velocity.
+    pub fn drift(&mut self, dt: f64) {
+        if let Some(b) = &mut self.body {
+            b.com += b.v * dt;
+            b.angle += b.omega * dt;
+            self.pose = b.pose();
+            self.velocity = b.velocity();
+            self.reference = self.pose.to_world(self.reference_declared);
+        }
+    }
+
+    /// Changes a free body's velocity by the step's loads (`force`, `torque` about the
+    /// reference point) and gravity `g` over `dt`.
+    pub fn kick(&mut self, g: V2, dt: f64) {
+        if let Some(b) = &mut self.body {
+            let torque = self.torque + (self.reference - b.com).perp(&self.force);
+            b.accelerate(self.force, torque, g, dt);
+            self.velocity = b.velocity();
+        }
+    }
+
     /// The largest speed of its surface: `|V| + |ω| max |x − c|` over its vertices.
     /// For a moving solid, a bound over all times.
     pub fn surface_speed(&self) -> f64 {
@@ -188,7 +300,7 @@ impl Solid {
                 mesh.surface = own.iter().map(|&t| all.surface[t]).collect();
                 // (A moving solid's grid covers its own frame around it, with a margin of
                 // two supports: particles farther away find nothing near.)
-                let cells = if spec.motion.is_some() {
+                let cells = if spec.motion.is_some() || spec.body.is_some() {
                     let (lo, hi) = geometry::bbox(&mesh.corners.concat());
                     let margin = V2::new(2.0 * h, 2.0 * h);
                     Cells::new(lo - margin, hi + margin, h)
@@ -196,12 +308,14 @@ impl Solid {
                     cells
                 };
                 let grid = TriangleGrid::new(cells, &mesh.corners, h);
+                let body = spec.body.map(|b| FreeBody::new(b, &mesh.corners));
                 let mut solid = Solid {
                     name: spec.name.clone(),
                     mesh,
                     grid,
                     pose: Pose::IDENTITY,
                     motion: spec.motion,
+                    body,
                     reference: spec.reference,
                     reference_declared: spec.reference,
                     velocity: spec.velocity,
@@ -387,5 +501,70 @@ mod tests {
                 assert!(v.norm() <= m.max_speed((p0 - m.centre).norm()) + 1e-12);
             }
         }
+    }
+
+    /// A free body's mass, centre and moment of inertia from its triangles: a unit square of
+    /// density 2 cut into two triangles and a rectangle cut into four have `m = ρ A`, the
+    /// centroid, and `I = m (a² + b²)/12` about it (exact); its pose starts at the declared
+    /// geometry; a push and gravity change its velocity within its constraints.
+    #[test]
+    fn a_free_body_has_the_mass_properties_of_its_polygon() {
+        use super::FreeBody;
+        use crate::scene::BodySpec;
+        let spec = BodySpec {
+            density: Some(2.0),
+            mass: None,
+            rotates: true,
+            vertical_only: false,
+        };
+        let p = P2::new;
+        let square = [
+            [p(1.0, 1.0), p(2.0, 1.0), p(2.0, 2.0)],
+            [p(1.0, 1.0), p(2.0, 2.0), p(1.0, 2.0)],
+        ];
+        let b = FreeBody::new(spec, &square);
+        assert!((b.mass - 2.0).abs() < 1e-15);
+        assert!((b.com - p(1.5, 1.5)).norm() < 1e-15);
+        assert!(
+            (b.inertia - 2.0 * 2.0 / 12.0).abs() < 1e-14,
+            "{}",
+            b.inertia
+        );
+        let c = p(0.5, -0.25);
+        let (w, h) = (3.0, 0.5);
+        let corners = [p(-1.5, -0.5), p(1.5, -0.5), p(1.5, 0.0), p(-1.5, 0.0)];
+        let rect: Vec<[P2; 3]> = (0..4)
+            .map(|k| [c, corners[k], corners[(k + 1) % 4]])
+            .collect();
+        let b = FreeBody::new(
+            BodySpec {
+                density: None,
+                mass: Some(3.0),
+                ..spec
+            },
+            &rect,
+        );
+        assert!((b.mass - 3.0).abs() < 1e-14);
+        assert!((b.com - p(0.0, -0.25)).norm() < 1e-15);
+        assert!(
+            (b.inertia - 3.0 * (w * w + h * h) / 12.0).abs() < 1e-13,
+            "{}",
+            b.inertia
+        );
+        assert_eq!(b.pose(), Pose::IDENTITY);
+        let mut free = b;
+        free.accelerate(V2::new(3.0, 6.0), 0.5, V2::new(0.0, -1.0), 0.1);
+        assert!((free.v - V2::new(0.1, 0.1)).norm() < 1e-15);
+        assert!((free.omega - 0.5 / b.inertia * 0.1).abs() < 1e-15);
+        let mut held = FreeBody::new(
+            BodySpec {
+                rotates: false,
+                vertical_only: true,
+                ..spec
+            },
+            &rect,
+        );
+        held.accelerate(V2::new(3.0, 6.0), 0.5, V2::new(0.0, -1.0), 0.1);
+        assert_eq!((held.v.x, held.omega), (0.0, 0.0));
     }
 }

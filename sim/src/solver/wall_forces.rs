@@ -183,11 +183,13 @@ mod tests {
     /// fluid receives from the solve is what the walls give it. Measured on the fluid's
     /// velocities (not on the wall terms), for every boundary model, in a dam break under way.
     /// The same with a moving solid (`stirrer`: a paddle turning about its centre, its torque
-    /// taken about its moving reference point, moved here to the origin's).
+    /// taken about its moving reference point, moved here to the origin's) and a free body
+    /// (`floating-box`).
     #[test]
     fn the_solves_move_the_fluid_by_what_the_walls_receive() {
         balance("dam-break");
         balance("stirrer");
+        balance("floating-box");
     }
 
     fn balance(name: &str) {
@@ -230,7 +232,7 @@ mod tests {
                     .zip(&sim.solids)
                     .map(|(l, s)| l.1 + s.reference.coords.perp(&l.0))
                     .sum();
-                assert!(sim.solids.iter().any(|s| s.moves()) == (name == "stirrer"));
+                assert!(sim.solids.iter().any(|s| s.moves()) == (name != "dam-break"));
                 let what = format!(
                     "{name} {} {}",
                     model.name(),
