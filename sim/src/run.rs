@@ -251,6 +251,7 @@ impl Writer<'_> {
         } else {
             0.0
         };
+        let bodies_path = out.join("bodies.csv");
         for (s, l) in sim.solids.iter().zip(&mut self.loads) {
             let name = crate::csv::field(&s.name);
             let (f, t) = (l.0 * over, l.1 * over);
@@ -260,9 +261,8 @@ impl Writer<'_> {
             )?;
             if let (Some(file), true) = (&mut self.bodies, s.moves()) {
                 let (x, v) = (s.reference, s.velocity.at(s.reference));
-                let bpath = out.join("bodies.csv");
                 io(
-                    &bpath,
+                    &bodies_path,
                     writeln!(
                         file,
                         "{},{name},{},{},{},{},{},{},{},{},{t}",
@@ -275,8 +275,10 @@ impl Writer<'_> {
         self.load_time = 0.0;
         io(&path, self.forces.flush())?;
         if let Some(file) = &mut self.bodies {
-            io(&out.join("bodies.csv"), file.flush())?;
-            // The walls where they are now.
+            io(&bodies_path, file.flush())?;
+        }
+        // The walls where they are now (for the frames and the boundary's VTK files).
+        if self.bodies.is_some() && (self.opts.vtk || self.opts.frames) {
             let world: Vec<_> = (0..self.mesh.tris.len())
                 .map(|t| {
                     let s = &sim.solids[self.scene.triangles[t].solid];

@@ -121,18 +121,8 @@ impl Motion {
     pub fn displacement(&self, t: f64) -> V2 {
         let t = self.clock(t);
         let w = self.angular_frequency;
-        let wave = |a: f64, p: f64| {
-            if a == 0.0 {
-                0.0
-            } else {
-                a * ((w * t + p).sin() - p.sin())
-            }
-        };
-        self.velocity * t
-            + V2::new(
-                wave(self.amplitude.x, self.phase.x),
-                wave(self.amplitude.y, self.phase.y),
-            )
+        let (a, p) = (self.amplitude, self.phase);
+        self.velocity * t + V2::new(wave(a.x, w, t, p.x)[0], wave(a.y, w, t, p.y)[0])
     }
 
     /// `D'(t)`.
@@ -142,30 +132,20 @@ impl Motion {
         }
         let t = self.clock(t);
         let w = self.angular_frequency;
-        let wave = |a: f64, p: f64| {
-            if a == 0.0 {
-                0.0
-            } else {
-                a * w * (w * t + p).cos()
-            }
-        };
-        self.velocity
-            + V2::new(
-                wave(self.amplitude.x, self.phase.x),
-                wave(self.amplitude.y, self.phase.y),
-            )
+        let (a, p) = (self.amplitude, self.phase);
+        self.velocity + V2::new(wave(a.x, w, t, p.x)[1], wave(a.y, w, t, p.y)[1])
     }
 
     /// `θ(t)`.
     pub fn angle(&self, t: f64) -> f64 {
         let t = self.clock(t);
-        let a = self.angle_amplitude;
-        let wave = if a == 0.0 {
-            0.0
-        } else {
-            a * ((self.angular_frequency * t + self.angle_phase).sin() - self.angle_phase.sin())
-        };
-        self.angular_velocity * t + wave
+        let w = wave(
+            self.angle_amplitude,
+            self.angular_frequency,
+            t,
+            self.angle_phase,
+        );
+        self.angular_velocity * t + w[0]
     }
 
     /// `θ'(t)`.
@@ -174,13 +154,13 @@ impl Motion {
             return 0.0;
         }
         let t = self.clock(t);
-        let a = self.angle_amplitude;
-        let wave = if a == 0.0 {
-            0.0
-        } else {
-            a * self.angular_frequency * (self.angular_frequency * t + self.angle_phase).cos()
-        };
-        self.angular_velocity + wave
+        let w = wave(
+            self.angle_amplitude,
+            self.angular_frequency,
+            t,
+            self.angle_phase,
+        );
+        self.angular_velocity + w[1]
     }
 
     /// The velocity field at time `t`, in the world frame: `D'(t) + θ'(t) × (x − c − D(t))`.
@@ -470,6 +450,16 @@ pub(super) fn solids(
     }
 
     Ok((triangles, solids))
+}
+
+/// `a (sin(ω t + φ) − sin φ)` and its rate `a ω cos(ω t + φ)` (both zero for `a = 0`).
+#[inline]
+fn wave(a: f64, w: f64, t: f64, p: f64) -> [f64; 2] {
+    if a == 0.0 {
+        [0.0, 0.0]
+    } else {
+        [a * ((w * t + p).sin() - p.sin()), a * w * (w * t + p).cos()]
+    }
 }
 
 /// Validates `[boundaries.motion]`.

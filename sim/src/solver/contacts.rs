@@ -123,12 +123,7 @@ impl<K: Kernel> Sim<K> {
         let precision = self.precision;
         let x = &self.fluid.x;
         let solids = &self.solids;
-        // (A moving solid that turns has a rotating velocity field, at any time.)
-        let rotating = solids.iter().any(|s| {
-            s.velocity.rotating()
-                || s.motion
-                    .is_some_and(|m| m.angular_velocity != 0.0 || m.angle_amplitude != 0.0)
-        });
+        let rotating = solids.iter().any(|s| s.turns());
         let no_slip = self.forces.no_slip;
         let floor = 0.5 * self.dx;
         let periodic = self.periodic;

@@ -192,6 +192,16 @@ impl Solid {
         self.motion.is_some() || self.body.is_some()
     }
 
+    /// Whether its velocity field turns (at any time, for a prescribed motion): its
+    /// triangles' barycentric gradients are then needed for the walls' velocity term.
+    #[inline]
+    pub fn turns(&self) -> bool {
+        self.velocity.rotating()
+            || self
+                .motion
+                .is_some_and(|m| m.angular_velocity != 0.0 || m.angle_amplitude != 0.0)
+    }
+
     /// A world point in the solid's frame (the point itself for a solid that stays put).
     #[inline]
     pub fn to_solid(&self, p: P2) -> P2 {
@@ -355,31 +365,36 @@ pub(super) fn overlap(solids: &[Solid]) -> Option<String> {
             (d0 > 0.0 && d1 > 0.0 && d2 > 0.0) || (d0 < 0.0 && d1 < 0.0 && d2 < 0.0)
         })
     };
+    let corners = |s: &Solid| -> Vec<P2> {
+        (0..s.mesh.corners.len())
+            .flat_map(|t| s.world_corners(t))
+            .collect()
+    };
     for (i, a) in solids.iter().enumerate().filter(|(_, s)| s.moves()) {
+        let own = corners(a);
+        // (Only corners within its box can be inside it.)
+        let (lo, hi) = geometry::bbox(&own);
+        let within = |p: &P2| p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y;
         for (j, b) in solids.iter().enumerate() {
             if i == j || (b.moves() && j < i) {
                 continue;
             }
-            // (Only corners within the other's box can be inside it.)
-            let world_box = |s: &Solid| {
-                let c: Vec<P2> = (0..s.mesh.corners.len())
-                    .flat_map(|t| s.world_corners(t))
-                    .collect();
-                geometry::bbox(&c)
+            let found = |x: &Solid, y: &Solid, p: P2| {
+                format!(
+                    "solids `{}` and `{}` overlap (a corner of `{}` at ({:.6}, {:.6}) is inside `{}`); contact between solids is not modelled",
+                    a.name, b.name, x.name, p.x, p.y, y.name
+                )
             };
-            let (lo, hi) = world_box(a);
-            let within = |p: &P2| p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y;
-            for (x, y) in [(a, b), (b, a)] {
-                let hit = (0..x.mesh.corners.len())
-                    .flat_map(|t| x.world_corners(t))
-                    .filter(|p| std::ptr::eq(x, a) || within(p))
-                    .find(|&p| strictly_inside(y, p));
-                if let Some(p) = hit {
-                    return Some(format!(
-                        "solids `{}` and `{}` overlap (a corner of `{}` at ({:.6}, {:.6}) is inside `{}`); contact between solids is not modelled",
-                        a.name, b.name, x.name, p.x, p.y, y.name
-                    ));
-                }
+            if let Some(&p) = own.iter().find(|&&p| strictly_inside(b, p)) {
+                return Some(found(a, b, p));
+            }
+            let theirs = corners(b);
+            if let Some(&p) = theirs
+                .iter()
+                .filter(|p| within(p))
+                .find(|&&p| strictly_inside(a, p))
+            {
+                return Some(found(b, a, p));
             }
         }
     }
