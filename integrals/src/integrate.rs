@@ -5,6 +5,9 @@
 //! and evaluates only the primitives its caller needs through the edge reduction of
 //! [`crate::edge`].
 
+// (`unsafe`: the calls into the lanes, each after `simd::lanes()`.)
+#![allow(unsafe_code)]
+
 use crate::dd::DD;
 use crate::edge::{self, Primitives, Terms, V2};
 use crate::error::IntegralError;
@@ -15,6 +18,7 @@ use crate::kernel::Kernel;
 use crate::math::{Point, Real, Vector};
 use crate::results::{Precision, TriangleIntegrals, ValueGradient};
 use crate::scalar::Scalar;
+use crate::simd;
 use crate::{reject, sliver, small_element};
 
 /// The locally accurate direct forms, where they apply: small elements
@@ -97,16 +101,18 @@ fn value_with_full<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<Real, IntegralError> {
-    if precision == Precision::Exact && fast::checked_applies::<K>() {
-        let c = fast::checked::checked::<K, { Terms::VALUE.bits() }>(tri, x, h);
+    if precision == Precision::Exact && fast::checked_applies::<K>() && simd::lanes() {
+        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+        let c = unsafe { fast::checked::checked::<K, { Terms::VALUE.bits() }>(tri, x, h) };
         let m0 = c.p.m0.to_f64();
         // (No gradient: its check always holds.)
         if m0.is_finite() && settled(&c, Real::INFINITY, 0.0) {
             return Ok(m0);
         }
     }
-    if precision == Precision::Fast {
-        let f = fast::fast_or_none::<K, { Terms::VALUE.bits() }>(tri, x, h);
+    if precision == Precision::Fast && simd::lanes() {
+        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+        let f = unsafe { fast::fast_or_none::<K, { Terms::VALUE.bits() }>(tri, x, h) };
         match f.status {
             Status::Zero => return Ok(0.0),
             Status::Disc => return Ok(1.0),
@@ -174,8 +180,9 @@ fn value_and_gradient_inner<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<ValueGradient, IntegralError> {
-    if precision == Precision::Exact && fast::checked_applies::<K>() {
-        let c = fast::checked::checked::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h);
+    if precision == Precision::Exact && fast::checked_applies::<K>() && simd::lanes() {
+        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+        let c = unsafe { fast::checked::checked::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h) };
         let hg = c.p.g0[0].hi.abs().max(c.p.g0[1].hi.abs());
         let r = ValueGradient {
             value: c.p.m0.to_f64(),
@@ -186,8 +193,9 @@ fn value_and_gradient_inner<K: Kernel>(
             return Ok(r);
         }
     }
-    if precision == Precision::Fast {
-        let f = fast::fast_or_none::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h);
+    if precision == Precision::Fast && simd::lanes() {
+        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+        let f = unsafe { fast::fast_or_none::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h) };
         let p = &f.p;
         match f.status {
             Status::Zero => {
@@ -273,12 +281,14 @@ fn integrate_with_full<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
-    if precision == Precision::Exact && fast::checked_applies::<K>() {
-        let c = fast::checked::checked::<K, { Terms::ALL.bits() }>(tri, x, h);
+    if precision == Precision::Exact && fast::checked_applies::<K>() && simd::lanes() {
+        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+        let c = unsafe { fast::checked::checked::<K, { Terms::ALL.bits() }>(tri, x, h) };
         match c.status {
             Status::Zero => return Ok(TriangleIntegrals::zero()),
             Status::Disc | Status::Edges => {
-                let (r, k) = fast::checked::barycentric(&c, h);
+                // SAFETY: as above.
+                let (r, k) = unsafe { fast::checked::barycentric(&c, h) };
                 let hg = r.g.iter().fold(r.g0.amax(), |m, g| m.max(g.amax())) * h;
                 if r.is_finite() && settled(&c, hg, k) {
                     return Ok(r);
@@ -287,8 +297,9 @@ fn integrate_with_full<K: Kernel>(
             Status::Fallback => {}
         }
     }
-    if precision == Precision::Fast {
-        let f = fast::fast_or_none::<K, { Terms::ALL.bits() }>(tri, x, h);
+    if precision == Precision::Fast && simd::lanes() {
+        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+        let f = unsafe { fast::fast_or_none::<K, { Terms::ALL.bits() }>(tri, x, h) };
         match f.status {
             Status::Zero => return Ok(TriangleIntegrals::zero()),
             Status::Disc => {

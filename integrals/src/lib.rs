@@ -40,6 +40,8 @@ pub mod quadrature;
 mod reject;
 mod results;
 mod scalar;
+#[allow(unsafe_code)]
+mod simd;
 mod sliver;
 mod small_element;
 mod special;
@@ -53,6 +55,7 @@ pub use integrate::{
 pub use kernel::{Kernel, KernelInfo, Laplacian, PieceInfo};
 pub use many::{integrate_many, value_and_gradient_many, value_many, Pair};
 pub use results::{Precision, TriangleIntegrals, ValueGradient};
+pub use simd::lanes as simd_lanes;
 
 /// Declares SPH kernels by their polynomial shape. Requires the `macros` feature (default).
 #[cfg(feature = "macros")]

@@ -29,6 +29,8 @@
 //! }
 //! ```
 
+// (`unsafe`: the calls into the lanes, after `simd::lanes()`.)
+#![allow(unsafe_code)]
 use crate::edge::Terms;
 use crate::error::IntegralError;
 use crate::fast;
@@ -176,6 +178,26 @@ pub fn value_many<K: Kernel>(
     precision: Precision,
     out: &mut Vec<Result<Real, IntegralError>>,
 ) {
+    if crate::simd::lanes() {
+        // SAFETY: the CPU runs the lanes.
+        unsafe { value_many_lanes::<K>(pairs, precision, out) }
+    } else {
+        out.clear();
+        out.extend(
+            pairs
+                .iter()
+                .map(|p| value_with::<K>(&p.tri, p.x, p.h, precision)),
+        );
+    }
+}
+
+/// [`value_many`] in the lanes (module docs).
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
+fn value_many_lanes<K: Kernel>(
+    pairs: &[Pair],
+    precision: Precision,
+    out: &mut Vec<Result<Real, IntegralError>>,
+) {
     let one = |p: &Pair| value_with::<K>(&p.tri, p.x, p.h, precision);
     each(
         pairs,
@@ -227,6 +249,26 @@ pub fn value_many<K: Kernel>(
 /// [`value_and_gradient_with`] for every pair: `out` is cleared, then holds one result per
 /// pair, in order.
 pub fn value_and_gradient_many<K: Kernel>(
+    pairs: &[Pair],
+    precision: Precision,
+    out: &mut Vec<Result<ValueGradient, IntegralError>>,
+) {
+    if crate::simd::lanes() {
+        // SAFETY: the CPU runs the lanes.
+        unsafe { value_and_gradient_many_lanes::<K>(pairs, precision, out) }
+    } else {
+        out.clear();
+        out.extend(
+            pairs
+                .iter()
+                .map(|p| value_and_gradient_with::<K>(&p.tri, p.x, p.h, precision)),
+        );
+    }
+}
+
+/// [`value_and_gradient_many`] in the lanes (module docs).
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
+fn value_and_gradient_many_lanes<K: Kernel>(
     pairs: &[Pair],
     precision: Precision,
     out: &mut Vec<Result<ValueGradient, IntegralError>>,
@@ -292,6 +334,26 @@ pub fn value_and_gradient_many<K: Kernel>(
 /// [`integrate_with`] (the full barycentric set) for every pair: `out` is cleared, then holds
 /// one result per pair, in order.
 pub fn integrate_many<K: Kernel>(
+    pairs: &[Pair],
+    precision: Precision,
+    out: &mut Vec<Result<TriangleIntegrals, IntegralError>>,
+) {
+    if crate::simd::lanes() {
+        // SAFETY: the CPU runs the lanes.
+        unsafe { integrate_many_lanes::<K>(pairs, precision, out) }
+    } else {
+        out.clear();
+        out.extend(
+            pairs
+                .iter()
+                .map(|p| integrate_with::<K>(&p.tri, p.x, p.h, precision)),
+        );
+    }
+}
+
+/// [`integrate_many`] in the lanes (module docs).
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
+fn integrate_many_lanes<K: Kernel>(
     pairs: &[Pair],
     precision: Precision,
     out: &mut Vec<Result<TriangleIntegrals, IntegralError>>,

@@ -10,9 +10,9 @@ pub type Vector = nalgebra::Vector2<Real>;
 /// A 2×2 matrix (the symmetric tensor `G1`).
 pub type Matrix = nalgebra::Matrix2<Real>;
 
-/// Four `f64` lanes (`wide::f64x4`: two SSE2 registers on x86-64, one AVX register where AVX
-/// is enabled at compile time): the fast path's and the batch rejection's SIMD type.
-pub(crate) type F4 = wide::f64x4;
+/// Four `f64` lanes (one AVX register on x86-64, built for AVX2 and FMA whatever the crate's
+/// flags: [`crate::simd`]): the fast path's and the batch rejection's SIMD type.
+pub(crate) use crate::simd::F4;
 
 /// `2^−⌈log₂ size⌉`: the power of two that scales `size` into `(1/2, 1]` (exactly, by
 /// multiplication), clamped to the normal range `[2^−1022, 2^1022]`. Built from its bits:

@@ -241,7 +241,7 @@ pub fn region_value_and_gradient_with<K: Kernel>(
     if !(h.is_finite() && h > 0.0) {
         return Err(IntegralError::BadSupport { h });
     }
-    if precision == Precision::Fast {
+    if precision == Precision::Fast && crate::simd::lanes() {
         if let Some(r) = region_fast::<K>(mesh, which, x, h) {
             return Ok(r);
         }
@@ -358,7 +358,9 @@ fn region_in<K: Kernel>(
             edges.push([p, w]);
         }
     }
-    let (m0, g0) = fast::region::<K>(edges, winding)?;
+    // SAFETY: the CPU runs the lanes (the caller asked `simd::lanes`).
+    #[allow(unsafe_code)]
+    let (m0, g0) = unsafe { fast::region::<K>(edges, winding) }?;
     let r = ValueGradient {
         value: m0,
         gradient: Vector::new(g0[0], g0[1]) * inv,

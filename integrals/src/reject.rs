@@ -122,7 +122,17 @@ pub(crate) fn outside_support(tri: &Triangle, x: Point, h: Real) -> bool {
         return true;
     }
     // The exact test in lanes, one pair in all four: the very arithmetic of the batch
-    // entry points, at the cost of scalar code.
+    // entry points, at the cost of scalar code. (Without the lanes, nothing more is
+    // rejected: the general path finds the zeros.)
+    // SAFETY: the CPU runs the lanes (`simd::lanes`).
+    #[allow(unsafe_code)]
+    let outside = crate::simd::lanes() && unsafe { exact_outside(dx, dy, h) };
+    outside
+}
+
+/// [`outside_support`]'s exact test, one pair in all four lanes.
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
+fn exact_outside(dx: [Real; 3], dy: [Real; 3], h: Real) -> bool {
     let f = Frames4 {
         dx: dx.map(F4::splat),
         dy: dy.map(F4::splat),

@@ -349,7 +349,8 @@ impl Frame {
 
     /// One pair's frame, edge `i` in lane `i`, scaled by `ih` (`1/h`, or `1/(hb)` for a
     /// part at radius `b`).
-    #[inline(always)]
+    #[inline]
+    #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
     fn new(tri: &Triangle, x: Point, ih: DD) -> Frame {
         let v = &tri.vertices;
         let lanes = |c: fn(&Point) -> Real, o: usize| {
@@ -371,7 +372,8 @@ impl Frame {
 
     /// The frame from an edge's vertices `i`, `j = i + 1`, `j + 1` in lanes (`x`, `y`),
     /// the particle `(ox, oy)` and `1/h`.
-    #[inline(always)]
+    #[inline]
+    #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
     fn from_lanes(x: [F4; 3], y: [F4; 3], ox: F4, oy: F4, ih: Two) -> Frame {
         let diff = |a: F4, b: F4| mul2n(two_sum(a, -b), ih);
         let (wx, wy, wnx, wny) = (
@@ -449,7 +451,8 @@ fn lane(v: &Two, k: usize) -> DD {
 
 /// The sums of lanes 0–2 of four values, as double-doubles (one transposition, the sums in
 /// lanes).
-#[inline(always)]
+#[inline]
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 fn reduce4(a: Two, b: Two, c: Two, d: Two) -> [DD; 4] {
     let (ah, bh, ch, dh) = (
         a.0.to_array(),
@@ -530,7 +533,8 @@ fn chord_lanes(f: &Frame, live: F4) -> ChordLanes {
 /// but for rounding), and `atan r = r − r³/3 + r⁵/5 + t`, the first three terms in
 /// double-double and the rest of the Taylor series, `|t| ≤ 1.6e-20`, in `f64` (cut at `r¹⁵`,
 /// whose successor is below 1e-40).
-#[inline(always)]
+#[inline]
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 pub(crate) fn atan2_lanes(y: Two, x: Two) -> Two {
     let z = F4::splat(0.0);
     let (xneg, yneg) = (x.0.simd_lt(z), y.0.simd_lt(z));
@@ -589,7 +593,8 @@ struct EdgeSums {
 
 /// One edge per lane: its chord ([`chord_lanes`]), sums ([`chord_sums`]) and, in the lanes
 /// not `whole` (a triangle inside the support needs no angles), its angle.
-#[inline(always)]
+#[inline]
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 fn edge_sums<P: Piece, const TM: u8>(f: &Frame, live: F4, whole: F4) -> EdgeSums {
     let terms = Terms::from_bits(TM);
     let zf = F4::splat(0.0);
@@ -688,6 +693,7 @@ fn sum3(v: [Real; 3]) -> Real {
 
 /// The default precision's path for the primitives `TM` (module docs): a kernel of one piece
 /// as one part, a piecewise one as a sum of parts ([`checked_in_parts`]).
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 pub(crate) fn checked<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Checked {
     if <K as super::FastPlan>::ONE_ZONE {
         checked_whole::<K, TM>(tri, x, h)
@@ -713,6 +719,7 @@ const TAU: DD = DD::new(std::f64::consts::TAU, 2.4492935982947064e-16);
 /// one-zone parts ([`super::one_zone`]'s "Piecewise kernels in parts", [`PartDD`]), each
 /// part's chords in double-double in its own coordinates `u/b` ([`part_dd`]), in the order
 /// and with the outcomes of the fast path's `fast_in_parts`.
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 fn checked_in_parts<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Checked {
     let (corners, area2) = match prepare(tri, x, h) {
         Ok(c) => c,
@@ -788,7 +795,8 @@ fn part_dd<P: Piece, const TM: u8>(
         }
         Meets::Chords { live, whole, .. } => (live, whole && g.inside(ib)),
     };
-    let frame = Frame::new(tri, x, if outer { ih } else { ih / b });
+    // SAFETY: inlined into the lanes' paths only (`crate::simd`).
+    let frame = unsafe { Frame::new(tri, x, if outer { ih } else { ih / b }) };
     let Some((p, [sv, sg])) = one_pair::<P, TM>(&frame, live, whole, area2, disc) else {
         return Status::Fallback;
     };
@@ -806,6 +814,7 @@ fn part_dd<P: Piece, const TM: u8>(
 }
 
 /// A kernel of one piece (module docs).
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 fn checked_whole<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Checked {
     let (corners, area2) = match prepare(tri, x, h) {
         Ok(c) => c,
@@ -853,7 +862,8 @@ fn one_pair<P: Piece, const TM: u8>(
     let terms = Terms::from_bits(TM);
     let area_dd = frame.area2();
     let whole_mask = F4::splat(if whole { 1.0 } else { 0.0 }).simd_eq(F4::splat(1.0));
-    let e = edge_sums::<P, TM>(frame, live, whole_mask);
+    // SAFETY: inlined into the lanes' paths only (`crate::simd`).
+    let e = unsafe { edge_sums::<P, TM>(frame, live, whole_mask) };
     // Whether the particle is inside the triangle, from the double-double cross products
     // (the winding number must agree with the chords' angles, which come from them): a
     // particle within `f64` rounding of an edge's line may fall on either side. Exactly on
@@ -873,12 +883,20 @@ fn one_pair<P: Piece, const TM: u8>(
     }
     let z = DD::ZERO;
     let [a, b, c, d] = if terms.m1 || terms.g1 {
-        reduce4(e.q[0], e.q[1], e.q[2], e.q[3])
+        // SAFETY: as `edge_sums`.
+        unsafe { reduce4(e.q[0], e.q[1], e.q[2], e.q[3]) }
     } else {
-        [reduce4(e.q[0], e.q[0], e.q[0], e.q[0])[0], z, z, z]
+        // SAFETY: as `edge_sums`.
+        [
+            unsafe { reduce4(e.q[0], e.q[0], e.q[0], e.q[0]) }[0],
+            z,
+            z,
+            z,
+        ]
     };
     let [f, g, h, i] = if terms.g0 || terms.g1 {
-        reduce4(e.q[4], e.q[5], e.q[6], e.q[7])
+        // SAFETY: as `edge_sums`.
+        unsafe { reduce4(e.q[4], e.q[5], e.q[6], e.q[7]) }
     } else {
         [z; 4]
     };
@@ -903,7 +921,8 @@ pub(crate) struct Checked4 {
 /// same checks ([`super::pairs::setup`], [`super::pairs::chord_checks`]: the per-pair path's
 /// own functions, on four lanes), the same double-double arithmetic lane by lane, and the
 /// same sums in the same order, so each pair's result is [`checked`]'s, bit for bit.
-#[inline(always)]
+#[inline]
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 pub(crate) fn checked4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Checked4 {
     let mut out = Checked4 {
         status: [Status::Fallback; 4],
@@ -1033,6 +1052,7 @@ pub(crate) fn checked4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Checked
 /// The barycentric set of a [`Checked`] result ([`Status::Edges`] or [`Status::Disc`]),
 /// vertex `i` in lane `i` ([`weights`]), each component rounded once; and how far the
 /// weights amplify the primitives' errors (`maxᵢ (|αᵢ| + |βᵢ|₁)`).
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 pub(crate) fn barycentric(c: &Checked, h: Real) -> (TriangleIntegrals, Real) {
     let (f, p) = (&c.frame, &c.p);
     let s = |v: DD| splat_pair((v.hi, v.lo));
@@ -1063,6 +1083,7 @@ pub(crate) fn barycentric(c: &Checked, h: Real) -> (TriangleIntegrals, Real) {
 
 /// [`barycentric`] for the pairs of [`checked4`] settled in lanes ([`Status::Edges`]; the
 /// other lanes' results are meaningless), one vertex at a time, bit for bit the same.
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 pub(crate) fn barycentric4(c: &Checked4, h: [Real; 4]) -> ([TriangleIntegrals; 4], [Real; 4]) {
     let p = &c.p;
     let inv = |l: usize| {
@@ -1136,7 +1157,9 @@ mod tests {
 
     /// `atan2(y, x)` of four pairs by [`atan2_lanes`].
     fn atan2_of(p: [(DD, DD); 4]) -> [DD; 4] {
-        let r = atan2_lanes(lanes_of(p.map(|p| p.0)), lanes_of(p.map(|p| p.1)));
+        assert!(crate::simd::lanes(), "the tests run where the lanes do");
+        // SAFETY: checked just above.
+        let r = unsafe { atan2_lanes(lanes_of(p.map(|p| p.0)), lanes_of(p.map(|p| p.1))) };
         let (h, l) = (r.0.to_array(), r.1.to_array());
         [0, 1, 2, 3].map(|k| DD::from_f64(h[k]) + DD::from_f64(l[k]))
     }

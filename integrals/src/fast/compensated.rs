@@ -34,7 +34,8 @@ pub(super) type Two = (F4, F4);
 #[inline(always)]
 pub(super) fn two_prod(a: F4, b: F4) -> Two {
     let p = a * b;
-    if cfg!(target_feature = "fma") {
+    // (On x86-64 the lanes run only where the CPU has FMA: `crate::simd`.)
+    if cfg!(any(target_arch = "x86_64", target_feature = "fma")) {
         (p, a.mul_add(b, -p))
     } else {
         // Dekker's split (`wide`'s `mul_add` is not fused without FMA).
@@ -271,7 +272,8 @@ fn ln_ratio2(n: Two, d: Two) -> Two {
 /// The sums of [`super::one_zone`]'s `ChordSums` (`m0 = d Σ cₖ ΔI_{k−2}`, `m1`, `w` and
 /// `f = ΔF`) over four chords `[sa, sb]` at signed distances `d`, all `(hi, lo)` (module
 /// docs); lanes not `live` give zero.
-#[inline(always)]
+#[inline]
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 pub(super) fn chord_sums<P: Piece, const TM: u8>(live: F4, d: Two, sa: Two, sb: Two) -> [Two; 4] {
     let terms = Terms::from_bits(TM);
     let c = &Chord::<P, TM>::C;
@@ -420,10 +422,14 @@ mod tests {
         use crate::kernels::Wendland4;
         let z = F4::splat(0.0);
         let one = (F4::splat(1.0), z);
-        let s = chord_sums::<
-            super::super::one_zone::Whole<Wendland4, true>,
-            { crate::edge::Terms::ALL.bits() },
-        >(z, (z, z), one, one);
+        assert!(crate::simd::lanes(), "the tests run where the lanes do");
+        // SAFETY: checked just above.
+        let s = unsafe {
+            chord_sums::<
+                super::super::one_zone::Whole<Wendland4, true>,
+                { crate::edge::Terms::ALL.bits() },
+            >(z, (z, z), one, one)
+        };
         for v in s {
             assert_eq!((v.0 + v.1).to_array(), [0.0; 4]);
         }

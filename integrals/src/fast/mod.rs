@@ -39,6 +39,9 @@
 //! R. Winchenbach, A. Kolb, N. Thuerey, "Fully Analytic Higher-Order Boundary Integrals for
 //! Two-Dimensional SPH", §IV (edge reduction), eqs. 27–33 (the powers of `ρ` on an edge).
 
+// (`unsafe`: calls of the functions built for the lanes' instruction sets, from the
+// functions that are inlined into theirs: `crate::simd`.)
+#![allow(unsafe_code)]
 use crate::edge::{Primitives, Terms, V2};
 use crate::geometry::{dist2_to_segment, Triangle};
 use crate::kernel::Kernel;
@@ -278,6 +281,7 @@ pub(crate) fn prepare(tri: &Triangle, x: Point, h: Real) -> Result<(Corners, Rea
 /// fast path keeps finite, small elements and slivers (the double-double direct forms), or a
 /// kernel beyond [`MAX_POWER`].
 #[inline]
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 pub(crate) fn fast_or_none<K: Kernel, const TM: u8>(tri: &Triangle, x: Point, h: Real) -> Fast {
     if !<K as FastPlan>::SUPPORTED {
         return Fast::of(Status::Fallback, Corners::default());

@@ -733,7 +733,8 @@ fn chords<P: Piece, const TM: u8>(g: &EdgeLanes, corners: &Corners, area2: Real,
         x: x[k],
     };
     let terms = [edge(0), edge(1), edge(2)];
-    let p = assemble::<P, TM, Real>(&terms, whole, !whole, cross_in, sigma, area2 < 0.0);
+    // SAFETY: inlined into the lanes' paths only (`crate::simd`).
+    let p = unsafe { assemble::<P, TM, Real>(&terms, whole, !whole, cross_in, sigma, area2 < 0.0) };
     Fast::edges(p, *corners)
 }
 
@@ -772,7 +773,8 @@ fn sum3<L: Lane>(c: &[ChordTerms<L>; 3], t: impl Fn(&ChordTerms<L>) -> L) -> L {
 /// disc `2π F(1)` times the winding number `σ` where the particle is inside, `cross_in`) unless
 /// the triangle lies inside the part's disc (`whole`; `angles` false where no pair needs
 /// them); `M1`, `G0`, `G1` into the plane's frame (module docs).
-#[inline(always)]
+#[inline]
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 pub(super) fn assemble<P: Piece, const TM: u8, L: Lane>(
     c: &[ChordTerms<L>; 3],
     whole: L::Mask,

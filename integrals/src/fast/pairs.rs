@@ -141,7 +141,13 @@ pub(super) fn setup(pairs: &[PairRef; 4], far: Real) -> Setup {
         });
         Huge4 {
             mask,
-            cr: [0, 1, 2].map(|k| F4::from([c[0].0[k], c[1].0[k], c[2].0[k], c[3].0[k]])),
+            // (Written out, not by a closure: a closure here would not be built for the
+            // lanes' instruction sets, `crate::simd`.)
+            cr: [
+                F4::from([c[0].0[0], c[1].0[0], c[2].0[0], c[3].0[0]]),
+                F4::from([c[0].0[1], c[1].0[1], c[2].0[1], c[3].0[1]]),
+                F4::from([c[0].0[2], c[1].0[2], c[2].0[2], c[3].0[2]]),
+            ],
             area2: F4::from([c[0].1, c[1].1, c[2].1, c[3].1]),
         }
     } else {
@@ -235,10 +241,11 @@ pub(super) fn chord_checks(g: &Setup, ib: Real) -> ChordChecks {
         (g.r[1] * ib).fast_min(one),
         (g.r[2] * ib).fast_min(one),
     ];
-    let ch: [(F4, F4, F4, F4); 3] = std::array::from_fn(|k| {
-        let e = &g.e[k];
-        chord(e.cr * ib, e.l2, e.il, e.s0 * ib, e.s1 * ib)
-    });
+    // (No closure: `crate::simd`.)
+    let mut ch: [(F4, F4, F4, F4); 3] = [(one, one, one, one); 3];
+    for (c, e) in ch.iter_mut().zip(&g.e) {
+        *c = chord(e.cr * ib, e.l2, e.il, e.s0 * ib, e.s1 * ib);
+    }
     let live = ch[0].3 | ch[1].3 | ch[2].3;
     let r2_min = ra2[0].fast_min(ra2[1]).fast_min(ra2[2]);
     let l2_max = g.e[0].l2.fast_max(g.e[1].l2).fast_max(g.e[2].l2) * F4::splat(ib2);
@@ -256,7 +263,8 @@ pub(super) fn chord_checks(g: &Setup, ib: Real) -> ChordChecks {
     }
 }
 
-#[inline(always)]
+#[inline]
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
     let terms = Terms::from_bits(TM);
     let zero = F4::splat(0.0);
@@ -313,7 +321,8 @@ fn part4<P: Piece, const TM: u8>(g: &Setup, b: Real) -> PartLanes {
 /// as [`super::one_zone::fast`], a piecewise one as `fast_in_parts` (its one-zone parts, the
 /// outer one deciding the pairs that miss the support or hold all of it), for the primitives
 /// `TM`.
-#[inline(always)]
+#[inline]
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 pub(crate) fn fast4<K: Kernel, const TM: u8>(pairs: &[PairRef; 4]) -> Lanes {
     let n = K::BREAKPOINTS.len();
     let whole = <K as super::FastPlan>::ONE_ZONE;
@@ -390,7 +399,8 @@ impl Lanes {
     /// The barycentric weights of each lane (`integrate`'s `barycentric_f64`, lane by lane),
     /// with the whole disc's primitives (`M0 = 1`, `G1 = G1_DISC I`) in the lanes of
     /// [`Status::Disc`].
-    #[inline(always)]
+    #[inline]
+    #[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
     pub(crate) fn barycentric(&self, g1_disc: Real) -> [TriangleIntegrals; 4] {
         let zero = F4::splat(0.0);
         let disc = F4::from(

@@ -278,6 +278,7 @@ pub(super) fn edges3<K: Kernel, const TM: u8, const PSI: bool>(
 /// With `Ψ = Φ − Φ_outside` the constant part of every edge integrand sums, over a closed
 /// boundary, to the winding number times the whole support disc (`M0 = 1`, `G0 = 0`), so only
 /// the edges that reach the support are integrated, and of them only their pieces inside it.
+#[cfg_attr(target_arch = "x86_64", target_feature(enable = "avx2,fma"))]
 pub(crate) fn region<K: Kernel>(edges: &[[V2<Real>; 2]], winding: i32) -> Option<(Real, V2<Real>)> {
     if !<K as FastPlan>::SUPPORTED {
         return None;

@@ -10,8 +10,6 @@
 //! calls of `std`'s.
 
 use crate::lane::Lane;
-use wide::bytemuck::cast;
-use wide::u64x4;
 
 pub(super) use crate::math::F4;
 
@@ -55,16 +53,7 @@ pub(super) fn ln_ratio4(n: F4, d: F4) -> F4 {
     k * LN2_HI + ((s + s) + (s * r + k * LN2_LO))
 }
 
-/// `m ∈ [1, 2)` from the mantissa of positive normal lanes, and the biased exponent as a
-/// float: exactly, through the bits of `2⁵² + e`.
-#[inline(always)]
-pub(super) fn mantissa_exponent(x: F4) -> (F4, F4) {
-    let bits: u64x4 = cast(x);
-    let m: F4 =
-        cast((bits & u64x4::splat(0x000f_ffff_ffff_ffff)) | u64x4::splat(0x3ff0_0000_0000_0000));
-    let e: F4 = cast((bits >> 52) | u64x4::splat(0x4330_0000_0000_0000));
-    (m, e)
-}
+pub(super) use crate::simd::mantissa_exponent;
 
 /// Cephes' `atan` rational form on `|z| ≤ 0.66` ([`atan2`]).
 #[allow(clippy::excessive_precision)]
