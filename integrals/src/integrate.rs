@@ -101,6 +101,7 @@ fn value_with_full<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<Real, IntegralError> {
+    let precision = general_precision(precision);
     if precision == Precision::Exact && fast::checked_applies::<K>() && simd::lanes() {
         // SAFETY: the CPU runs the lanes (`simd::lanes`).
         let c = unsafe { fast::checked::checked::<K, { Terms::VALUE.bits() }>(tri, x, h) };
@@ -180,6 +181,7 @@ fn value_and_gradient_inner<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<ValueGradient, IntegralError> {
+    let precision = general_precision(precision);
     if precision == Precision::Exact && fast::checked_applies::<K>() && simd::lanes() {
         // SAFETY: the CPU runs the lanes (`simd::lanes`).
         let c = unsafe { fast::checked::checked::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h) };
@@ -281,6 +283,7 @@ fn integrate_with_full<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
+    let precision = general_precision(precision);
     if precision == Precision::Exact && fast::checked_applies::<K>() && simd::lanes() {
         // SAFETY: the CPU runs the lanes (`simd::lanes`).
         let c = unsafe { fast::checked::checked::<K, { Terms::ALL.bits() }>(tri, x, h) };
@@ -375,6 +378,19 @@ fn integrate_inner<K: Kernel>(
         m0: p.m0.to_f64(),
         g0: Vector::new(p.g0[0].to_f64(), p.g0[1].to_f64()) / h,
     })
+}
+
+/// The precision the entry points compute at: as asked, but on a CPU without the lanes
+/// (`simd::lanes`) `Fast` has no fast path, and the general path in `f64` would not keep
+/// `Fast`'s documented bound on huge triangles: it takes the default precision's
+/// double-double path, right to the last digits.
+#[inline(always)]
+fn general_precision(precision: Precision) -> Precision {
+    if simd::lanes() {
+        precision
+    } else {
+        Precision::Exact
+    }
 }
 
 /// Whether the default precision's double-double path ([`fast::checked::checked`]) settles
