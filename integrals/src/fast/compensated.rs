@@ -9,8 +9,9 @@
 //! (`docs/research/compensated_recurrence.py`), the `f64` recurrence loses up to 8.7e-15 per
 //! chord for `wendland4`. Here every quantity is an unevaluated sum `(hi, lo)` of four lanes
 //! (the three chords of one triangle and a spare), to about 106 bits:
-//! - products by `two_prod` (FMA, or Dekker's split where the build has no FMA: `wide`'s
-//!   `mul_add` is not fused there), sums by Knuth's `two_sum`, dot products as `Dot2` (Ogita,
+//! - products by `two_prod` (FMA: always on x86-64, where the lanes run only with it; off
+//!   x86-64 Dekker's split where the build has no FMA, `wide`'s `mul_add` not being fused
+//!   there), sums by Knuth's `two_sum`, dot products as `Dot2` (Ogita,
 //!   Rump & Oishi, "Accurate sum and dot product", SIAM J. Sci. Comput. 26, 2005);
 //! - the recurrence unscaled (the fast path's `βₘ` scales put a rounding into every step)
 //!   and the coefficients `(hi, lo)` from the engine (`Kernel::PHI_POLY_LO`), so `k·cₖ` is
@@ -38,7 +39,7 @@ pub(super) fn two_prod(a: F4, b: F4) -> Two {
     if cfg!(any(target_arch = "x86_64", target_feature = "fma")) {
         (p, a.mul_add(b, -p))
     } else {
-        // Dekker's split (`wide`'s `mul_add` is not fused without FMA).
+        // Dekker's split (off x86-64 without FMA: `wide`'s `mul_add` is not fused there).
         let split = |x: F4| {
             let t = F4::splat(134_217_729.0) * x;
             let h = t - (t - x);

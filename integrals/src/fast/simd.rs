@@ -1,12 +1,12 @@
-//! [`F4`]: four `f64` lanes (`wide::f64x4`: two SSE2 registers on x86-64, one AVX register
-//! where AVX is enabled at compile time, plain lanes elsewhere). The compiler's own vectoriser
-//! turned the unrolled lane loops of the recurrence (plain arrays) back into scalar code; with
-//! explicit lanes every step is a handful of packed instructions. `wide` gives them without
-//! `unsafe` (which this workspace forbids) and without run-time feature detection.
+//! The lanes' functions: [`ln_ratio4`], [`atan2`], the angle sums. [`F4`] is four `f64` lanes
+//! (`crate::simd`: one AVX register on x86-64, built for AVX2 and FMA and chosen at run time;
+//! `wide::f64x4` elsewhere). The compiler's own vectoriser turned the unrolled lane loops of
+//! the recurrence (plain arrays) back into scalar code; with explicit lanes every step is a
+//! handful of packed instructions.
 //!
-//! Arithmetic is the IEEE operation lane by lane (`wide` fuses nothing unless asked to with
-//! `mul_add`, which this crate does not call). [`ln_ratio4`] is after fdlibm's `log`, in lanes: `wide`'s own
-//! `ln` emulates 64-bit integer comparisons lane by lane on SSE2 and costs more than three
+//! Arithmetic is the IEEE operation lane by lane (nothing is fused but by `mul_add`, which
+//! only the error-free products call). [`ln_ratio4`] is after fdlibm's `log`, in lanes: `wide`'s
+//! own `ln` emulates 64-bit integer comparisons lane by lane on SSE2 and costs more than three
 //! calls of `std`'s.
 
 use crate::lane::Lane;
