@@ -14,7 +14,7 @@
 //!                     ρᵢ* − ρ₀ = min(ρᵢ − ρ₀, 0.005 ρ₀) min(1, Δt/Δt_cfl) + Δt Dρᵢ/Dt
 //!                     (κᵢ⁻ the previous iterate, β the momentum, 0 unless the scene sets it)
 //! divergence solver:  κᵢ ← max(0, κᵢ + (Dρᵢ/Dt − max(ρ₀ − ρᵢ, 0)/Δt) αᵢ / Δt)
-//! viscosity           aᵢ = 2(d+2) ν Σⱼ (m/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01h²) ∇Wᵢⱼ   (eq. 57)
+//! viscosity           aᵢ = 2(d+2) ν Σⱼ (2m/(ρᵢ+ρⱼ)) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01h²) ∇Wᵢⱼ   (eq. 57)
 //! wall friction       aᵢ = −2(d+2) ν_w |nᵢ| / √(dᵢ² + 0.01h²) · (vᵢ − (vᵢ·n̂ᵢ)n̂ᵢ),  nᵢ = Σ_T G0  (eq. 54)
 //! no-slip walls       aᵢ = 2ν Σⱼ (2mⱼ/(ρᵢ+ρⱼ)) (vⱼ − vᵢ) Fᵢⱼ + 2ν Σ_T ∫_T (v_ext − vᵢ) F   (instead of
 //!                     the two above; F = −w'(q)/(q h⁴), exact wall integrals: forces/no_slip.rs)

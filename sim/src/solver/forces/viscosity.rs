@@ -1,11 +1,16 @@
-//! Viscosity by the SPH Laplacian of paper eq. 57.
+//! Viscosity by the SPH Laplacian of paper eq. 57, with the pair's mean density.
 
 use crate::geometry::{P2, V2};
 
 use super::super::neighbours::NbBlock;
 use super::LAPLACE;
 
-/// `aᵢ = 2(d+2) ν Σⱼ (m/ρⱼ) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01h²) ∇Wᵢⱼ` (paper eq. 57).
+/// `aᵢ = 2(d+2) ν Σⱼ (2mⱼ/(ρᵢ + ρⱼ)) (vᵢⱼ·xᵢⱼ)/(|xᵢⱼ|² + 0.01h²) ∇Wᵢⱼ` (paper eq. 57, its
+/// `mⱼ/ρⱼ` with the pair's mean density, as the no-slip walls' Brookshaw form has it): the
+/// force `mᵢ aᵢ` is then antisymmetric in each pair, and central, so the viscosity moves no
+/// momentum, linear or angular, in or out of the fluid (with `1/ρⱼ` a particle at the free
+/// surface, less dense than its neighbours inside, would push them harder than they push it:
+/// the dam break's momentum would be off by up to 2e-3 of a step's impulse).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Viscosity {
     /// Kinematic viscosity `ν`.
@@ -38,8 +43,9 @@ impl Viscosity {
             let j = blk.j[k] as usize;
             let xij = periodic.wrap(x[i] - x[j]);
             let vij = v[i] - v[j];
-            s += blk.mg[k] * (vij.dot(&xij) / (rho[j] * (xij.norm_squared() + 0.01 * h2)));
+            let rho_ij = rho[i] + rho[j];
+            s += blk.mg[k] * (vij.dot(&xij) / (rho_ij * (xij.norm_squared() + 0.01 * h2)));
         }
-        s * (LAPLACE * self.nu)
+        s * (2.0 * LAPLACE * self.nu)
     }
 }
