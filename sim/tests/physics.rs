@@ -814,7 +814,7 @@ fn a_piston_makes_waves_of_the_linear_theory_s_height() {
 /// above its equilibrium) at quick resolution: no particle enters it, it neither sinks nor
 /// leaves the water, and it turns to the equilibrium of a floating square at this density, a
 /// diagonal vertical (45°; metacentric stability, scene header), with its centre on the still
-/// level. Measured: mean angle 0.78 rad, centre 3.5 mm above the still level over t ≥ 2 s.
+/// level. Measured: mean angle 0.79 rad, centre 4.0 mm above the still level over t ≥ 2 s.
 #[test]
 fn a_half_density_square_floats_turned_on_its_corner() {
     let run = quick("floating-box", None);

@@ -8,6 +8,7 @@ use crate::boundary::MlsPlaneTerm;
 use crate::geometry::{self, P2, V2};
 use crate::scene::BoundaryModel;
 
+use super::wall_forces::{no_loads, react, sum_loads, SolidLoads};
 use super::{forces, solid, Sim, BLOCK};
 
 /// Each particle's sums over the walls (all solids together).
@@ -314,47 +315,66 @@ impl<K: Kernel> Sim<K> {
     /// the step (the part of its velocity towards the closest wall point is reduced). Pressure
     /// keeps particles away from walls wherever the fluid is at rest density; this catches the
     /// under-dense ones (spray, a thin front) that pressure cannot hold. Returns how many
-    /// particles it slowed.
-    pub(super) fn contact_condition(&mut self, dt: f64) -> usize {
+    /// particles it slowed, and the loads on the solids of their closest wall points: what a
+    /// particle loses, its wall receives (a free body must, or the step's momentum is out by
+    /// it).
+    pub(super) fn contact_condition(&mut self, dt: f64) -> (usize, SolidLoads) {
         let d_min = 0.25 * self.dx;
-        let (x, wall, solids) = (&self.fluid.x, &self.wall, &self.solids);
-        self.fluid
-            .v
-            .par_iter_mut()
+        let n = self.solids.len();
+        let refs = self.references();
+        let f = &mut self.fluid;
+        let (x, mass, wall, solids) = (&f.x, &f.mass, &self.wall, &self.solids);
+        f.v.par_chunks_mut(BLOCK)
             .enumerate()
-            .map(|(i, v)| {
-                let (d, n) = (&wall.dist[i], &wall.dir[i]);
-                if !d.is_finite() || *d == 0.0 {
-                    return 0;
+            .map(|(b, v)| {
+                let mut tally = Tally::default();
+                for (l, v) in v.iter_mut().enumerate() {
+                    let i = b * BLOCK + l;
+                    let (d, dir) = (&wall.dist[i], &wall.dir[i]);
+                    if !d.is_finite() || *d == 0.0 {
+                        continue;
+                    }
+                    // (Relative to a moving wall; `v − 0` for one at rest.)
+                    let vn = (*v - wall.velocity_at(solids, i, x[i])).dot(dir);
+                    let allowed = ((d - d_min) / dt).max(0.0);
+                    if vn > allowed {
+                        let dv = dir * (vn - allowed);
+                        *v -= dv;
+                        let s = wall.solid[i] as usize;
+                        tally.count += 1;
+                        react(tally.load(n, s), -dv / dt, mass[i], x[i], refs[s]);
+                    }
                 }
-                // (Relative to a moving wall; `v − 0` for one at rest.)
-                let vn = (*v - wall.velocity_at(solids, i, x[i])).dot(n);
-                let allowed = ((d - d_min) / dt).max(0.0);
-                if vn > allowed {
-                    *v -= n * (vn - allowed);
-                    1
-                } else {
-                    0
-                }
+                tally
             })
-            .sum()
+            .reduce(Tally::default, Tally::add)
+            .into_parts(n)
     }
 
     /// Moves particles that ended up inside a wall back to the closest surface point (a quarter
-    /// spacing out) and removes their velocity into the wall. Returns how many there were.
-    pub(super) fn resolve_penetrations(&mut self) -> usize {
+    /// spacing out) and removes their velocity into the wall, relative to it. Returns how many
+    /// there were, and the loads of those velocity changes in a step of `dt` on the solids
+    /// concerned (acting where the particle is put; the move itself is no impulse).
+    pub(super) fn resolve_penetrations(&mut self, dt: f64) -> (usize, SolidLoads) {
         let solids = &self.solids;
+        let n = solids.len();
+        let refs = self.references();
         let offset = 0.25 * self.dx;
-        self.fluid
-            .x
-            .par_iter_mut()
-            .zip(self.fluid.v.par_iter_mut())
-            .map(|(x, v)| {
-                if !solid::inside(solids, *x) {
-                    return 0;
-                }
-                if let Some((q, n, s)) = solid::closest_surface_point(solids, *x) {
-                    *x = q + n * offset;
+        let f = &mut self.fluid;
+        f.x.par_chunks_mut(BLOCK)
+            .zip(f.v.par_chunks_mut(BLOCK))
+            .zip(f.mass.par_chunks(BLOCK))
+            .map(|((x, v), mass)| {
+                let mut tally = Tally::default();
+                for ((x, v), m) in x.iter_mut().zip(v).zip(mass) {
+                    if !solid::inside(solids, *x) {
+                        continue;
+                    }
+                    tally.count += 1;
+                    let Some((q, dir, s)) = solid::closest_surface_point(solids, *x) else {
+                        continue;
+                    };
+                    *x = q + dir * offset;
                     // (Relative to a moving wall's surface there.)
                     let surface = &solids[s].velocity;
                     let vw = if surface.moving() {
@@ -362,14 +382,51 @@ impl<K: Kernel> Sim<K> {
                     } else {
                         V2::zeros()
                     };
-                    let vn = (*v - vw).dot(&n);
+                    let vn = (*v - vw).dot(&dir);
                     if vn < 0.0 {
-                        *v -= n * vn;
+                        let dv = dir * vn;
+                        *v -= dv;
+                        react(tally.load(n, s), -dv / dt, *m, *x, refs[s]);
                     }
                 }
-                1
+                tally
             })
-            .sum()
+            .reduce(Tally::default, Tally::add)
+            .into_parts(n)
+    }
+}
+
+/// A block's count of particles the contact condition or the penetration fix-up changed, and
+/// their loads on the solids (allocated at the first: most blocks have none, and a scene at
+/// rest should not pay for them).
+#[derive(Default)]
+struct Tally {
+    count: usize,
+    loads: Option<SolidLoads>,
+}
+
+impl Tally {
+    /// Solid `s`'s load (of `n` solids).
+    #[inline]
+    fn load(&mut self, n: usize, s: usize) -> &mut (V2, f64) {
+        &mut self.loads.get_or_insert_with(|| no_loads(n))[s]
+    }
+
+    /// Two blocks' tallies together.
+    fn add(self, other: Tally) -> Tally {
+        let loads = match (self.loads, other.loads) {
+            (Some(a), Some(b)) => Some(sum_loads(a, b)),
+            (a, b) => a.or(b),
+        };
+        Tally {
+            count: self.count + other.count,
+            loads,
+        }
+    }
+
+    /// The count and the loads on each of `n` solids.
+    fn into_parts(self, n: usize) -> (usize, SolidLoads) {
+        (self.count, self.loads.unwrap_or_else(|| no_loads(n)))
     }
 }
 

@@ -69,6 +69,7 @@ use forces::Forces;
 use mls::Vertices;
 use neighbours::NbBlock;
 use scratch::Scratch;
+use wall_forces::sum_loads;
 
 /// Particles per block: the unit of parallel work and of neighbour storage.
 const BLOCK: usize = 256;
@@ -377,19 +378,25 @@ impl<K: Kernel> Sim<K> {
         let (density_iterations, cap1) = self.solve_density(dt, (dt / dt_cfl).min(1.0));
         let density = self.pressure_loads(true);
         let t1 = std::time::Instant::now();
-        self.contact_corrections += self.contact_condition(dt);
+        let (corrections, contact) = self.contact_condition(dt);
+        self.contact_corrections += corrections;
         self.fluid
             .x
             .par_iter_mut()
             .zip(self.fluid.v.par_iter())
             .for_each(|(x, v)| *x += v * dt);
+        // The loads so far, their torques about the solids' reference points now: carried
+        // to where those are at the step's end when the solids move.
+        let mut early = sum_loads(sum_loads(friction, density), contact);
         // Moving solids to where their motions have them at the step's end.
         let end = self.time + dt;
         if self.solids.iter().any(|s| s.moves()) {
+            let before = self.references();
             for s in self.solids.iter_mut().filter(|s| s.moves()) {
                 s.move_to(end);
                 s.drift(dt);
             }
+            early = self.carried(early, &before);
             if let Some(reason) = solid::overlap(&self.solids) {
                 return Err(BlowUp {
                     time: end,
@@ -398,7 +405,7 @@ impl<K: Kernel> Sim<K> {
                 });
             }
         }
-        let penetrations = self.resolve_penetrations();
+        let (penetrations, fixups) = self.resolve_penetrations(dt);
         self.penetrations += penetrations;
         if self.periodic.any() {
             let periodic = self.periodic;
@@ -412,7 +419,7 @@ impl<K: Kernel> Sim<K> {
         let t3 = std::time::Instant::now();
         let (divergence_iterations, cap2) = self.solve_divergence(dt);
         let divergence = self.pressure_loads(false);
-        self.set_loads([friction, density, divergence]);
+        self.set_loads(sum_loads(sum_loads(early, fixups), divergence));
         // Free bodies: the step's loads and gravity change their velocities (what the fluid
         // received from them, it gave them back).
         let g = self.forces.gravity.g;

@@ -9,8 +9,10 @@
 //!
 //! Each solid holds the force and torque the fluid exerted on it over the last step (summed
 //! from the contacts, each of which records its solid, with the very terms the particles feel:
-//! `pressure.rs`, `forces/`), and its surface velocity (a lid, a rotating cylinder: the
-//! geometry stays where it is), which the divergence and friction terms see.
+//! `pressure.rs`, `forces/`, and the velocity the contact condition and the penetration fix-up
+//! take from them: `contacts.rs`, `wall_forces.rs`), and its surface velocity (a lid, a
+//! rotating cylinder: the geometry stays where it is), which the divergence and friction terms
+//! see.
 
 use crate::boundary::BoundaryMesh;
 use crate::geometry::{self, P2, V2};
@@ -175,10 +177,12 @@ pub struct Solid {
     /// That point in the solid's own frame (as declared).
     pub reference_declared: P2,
     /// The force the fluid exerted on it, averaged over the last step (its impulse over the
-    /// step's `Δt`): pressure (both solves) and wall friction (per unit depth).
+    /// step's `Δt`): pressure (both solves), wall friction or the no-slip walls' viscous term,
+    /// and the reactions to the velocity the contact condition and the penetration fix-up took
+    /// from particles (per unit depth; `wall_forces.rs`).
     pub force: V2,
-    /// The torque of that force about [`Solid::reference`], the force on each particle–solid
-    /// pair acting at the particle.
+    /// The torque of that force about [`Solid::reference`] where it is at the step's end, the
+    /// force on each particle–solid pair acting at the particle.
     pub torque: f64,
     /// The velocity of its surface (zero: a wall at rest), in the world frame: the rigid
     /// velocity field of its motion at the current time for a moving solid.
@@ -259,7 +263,16 @@ impl Solid {
     }
 
     /// Changes a free body's velocity by the step's loads (`force`, `torque` about the
-    /// reference point) and gravity `g` over `dt`.
+    /// reference point, both where they are now, at the step's end) and gravity `g` over `dt`.
+    ///
+    /// The kick at the step's end and the drift at the velocity of the step's start keep the
+    /// exchange with the fluid exact: the body gains `Δt F`, what the fluid lost to it, besides
+    /// `m g Δt`; and its angular momentum about a fixed point `o`, `I ω + m (c − o) × v`, gains
+    /// `Δt τ_o`, the torque about `o` of the loads where the particles were, besides gravity's
+    /// `(c − o) × m g Δt`: the torque about the centre `c` now is `τ_o − (c − o) × F`, and the
+    /// drift leaves `(c − o) × v` as it is. (A constrained body, `rotates = false` or
+    /// `vertical_only`, drops the parts it may not take: its constraint is an outside impulse,
+    /// as a wall's.)
     pub fn kick(&mut self, g: V2, dt: f64) {
         if let Some(b) = &mut self.body {
             let torque = self.torque + (self.reference - b.com).perp(&self.force);
