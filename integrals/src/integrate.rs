@@ -101,9 +101,9 @@ fn value_with_full<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<Real, IntegralError> {
-    let precision = general_precision(precision);
-    if precision == Precision::Exact && fast::checked_applies::<K>() && simd::lanes() {
-        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+    let (lanes, precision) = lanes_and_precision(precision);
+    if precision == Precision::Exact && fast::checked_applies::<K>() && lanes {
+        // SAFETY: the CPU runs the lanes (`lanes`, from `simd::lanes`).
         let c = unsafe { fast::checked::checked::<K, { Terms::VALUE.bits() }>(tri, x, h) };
         let m0 = c.p.m0.to_f64();
         // (No gradient: its check always holds.)
@@ -111,8 +111,8 @@ fn value_with_full<K: Kernel>(
             return Ok(m0);
         }
     }
-    if precision == Precision::Fast && simd::lanes() {
-        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+    if precision == Precision::Fast && lanes {
+        // SAFETY: the CPU runs the lanes (`lanes`, from `simd::lanes`).
         let f = unsafe { fast::fast_or_none::<K, { Terms::VALUE.bits() }>(tri, x, h) };
         match f.status {
             Status::Zero => return Ok(0.0),
@@ -181,9 +181,9 @@ fn value_and_gradient_inner<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<ValueGradient, IntegralError> {
-    let precision = general_precision(precision);
-    if precision == Precision::Exact && fast::checked_applies::<K>() && simd::lanes() {
-        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+    let (lanes, precision) = lanes_and_precision(precision);
+    if precision == Precision::Exact && fast::checked_applies::<K>() && lanes {
+        // SAFETY: the CPU runs the lanes (`lanes`, from `simd::lanes`).
         let c = unsafe { fast::checked::checked::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h) };
         let hg = c.p.g0[0].hi.abs().max(c.p.g0[1].hi.abs());
         let r = ValueGradient {
@@ -195,8 +195,8 @@ fn value_and_gradient_inner<K: Kernel>(
             return Ok(r);
         }
     }
-    if precision == Precision::Fast && simd::lanes() {
-        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+    if precision == Precision::Fast && lanes {
+        // SAFETY: the CPU runs the lanes (`lanes`, from `simd::lanes`).
         let f = unsafe { fast::fast_or_none::<K, { Terms::VALUE_GRADIENT.bits() }>(tri, x, h) };
         let p = &f.p;
         match f.status {
@@ -283,9 +283,9 @@ fn integrate_with_full<K: Kernel>(
     h: Real,
     precision: Precision,
 ) -> Result<TriangleIntegrals, IntegralError> {
-    let precision = general_precision(precision);
-    if precision == Precision::Exact && fast::checked_applies::<K>() && simd::lanes() {
-        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+    let (lanes, precision) = lanes_and_precision(precision);
+    if precision == Precision::Exact && fast::checked_applies::<K>() && lanes {
+        // SAFETY: the CPU runs the lanes (`lanes`, from `simd::lanes`).
         let c = unsafe { fast::checked::checked::<K, { Terms::ALL.bits() }>(tri, x, h) };
         match c.status {
             Status::Zero => return Ok(TriangleIntegrals::zero()),
@@ -300,8 +300,8 @@ fn integrate_with_full<K: Kernel>(
             Status::Fallback => {}
         }
     }
-    if precision == Precision::Fast && simd::lanes() {
-        // SAFETY: the CPU runs the lanes (`simd::lanes`).
+    if precision == Precision::Fast && lanes {
+        // SAFETY: the CPU runs the lanes (`lanes`, from `simd::lanes`).
         let f = unsafe { fast::fast_or_none::<K, { Terms::ALL.bits() }>(tri, x, h) };
         match f.status {
             Status::Zero => return Ok(TriangleIntegrals::zero()),
@@ -380,17 +380,14 @@ fn integrate_inner<K: Kernel>(
     })
 }
 
-/// The precision the entry points compute at: as asked, but on a CPU without the lanes
-/// (`simd::lanes`) `Fast` has no fast path, and the general path in `f64` would not keep
-/// `Fast`'s documented bound on huge triangles: it takes the default precision's
-/// double-double path, right to the last digits.
+/// Whether the CPU runs the lanes (`simd::lanes`, asked once per pair), and the precision the
+/// entry points compute at: as asked, but without the lanes `Fast` has no fast path, and the
+/// general path in `f64` would not keep `Fast`'s documented bound on huge triangles: it takes
+/// the default precision's double-double path, right to the last digits.
 #[inline(always)]
-fn general_precision(precision: Precision) -> Precision {
-    if simd::lanes() {
-        precision
-    } else {
-        Precision::Exact
-    }
+fn lanes_and_precision(precision: Precision) -> (bool, Precision) {
+    let lanes = simd::lanes();
+    (lanes, if lanes { precision } else { Precision::Exact })
 }
 
 /// Whether the default precision's double-double path ([`fast::checked::checked`]) settles

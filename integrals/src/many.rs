@@ -150,6 +150,13 @@ fn some_of<T>(
     }
 }
 
+/// Without the lanes (`crate::simd::lanes`): `one` for every pair, in order, into `out`
+/// (cleared first).
+fn pair_by_pair<T>(pairs: &[Pair], out: &mut Vec<T>, one: impl Fn(&Pair) -> T) {
+    out.clear();
+    out.extend(pairs.iter().map(one));
+}
+
 /// The four pairs' vertices relative to their particles, in lanes.
 #[inline(always)]
 fn frames4(g: &[Pair; 4]) -> reject::Frames4 {
@@ -182,12 +189,7 @@ pub fn value_many<K: Kernel>(
         // SAFETY: the CPU runs the lanes.
         unsafe { value_many_lanes::<K>(pairs, precision, out) }
     } else {
-        out.clear();
-        out.extend(
-            pairs
-                .iter()
-                .map(|p| value_with::<K>(&p.tri, p.x, p.h, precision)),
-        );
+        pair_by_pair(pairs, out, |p| value_with::<K>(&p.tri, p.x, p.h, precision));
     }
 }
 
@@ -257,12 +259,9 @@ pub fn value_and_gradient_many<K: Kernel>(
         // SAFETY: the CPU runs the lanes.
         unsafe { value_and_gradient_many_lanes::<K>(pairs, precision, out) }
     } else {
-        out.clear();
-        out.extend(
-            pairs
-                .iter()
-                .map(|p| value_and_gradient_with::<K>(&p.tri, p.x, p.h, precision)),
-        );
+        pair_by_pair(pairs, out, |p| {
+            value_and_gradient_with::<K>(&p.tri, p.x, p.h, precision)
+        });
     }
 }
 
@@ -342,12 +341,9 @@ pub fn integrate_many<K: Kernel>(
         // SAFETY: the CPU runs the lanes.
         unsafe { integrate_many_lanes::<K>(pairs, precision, out) }
     } else {
-        out.clear();
-        out.extend(
-            pairs
-                .iter()
-                .map(|p| integrate_with::<K>(&p.tri, p.x, p.h, precision)),
-        );
+        pair_by_pair(pairs, out, |p| {
+            integrate_with::<K>(&p.tri, p.x, p.h, precision)
+        });
     }
 }
 

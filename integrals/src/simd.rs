@@ -88,6 +88,17 @@ mod avx {
     // CPU has wherever an `F4` exists (`super::lanes` guards every path that makes one); they
     // touch no memory but their own arguments (unaligned loads and stores of a `[f64; 4]`).
 
+    /// The comparisons `$name(self, o)` by the predicate `$pred` of `vcmppd`.
+    macro_rules! compare {
+        ($($(#[$doc:meta])* $name:ident $pred:ident;)*) => {$(
+            $(#[$doc])*
+            #[inline(always)]
+            pub fn $name(self, o: F4) -> F4 {
+                F4(unsafe { _mm256_cmp_pd::<$pred>(self.0, o.0) })
+            }
+        )*};
+    }
+
     impl F4 {
         /// All lanes `+0`.
         pub const ZERO: F4 = F4::from_array([0.0; 4]);
@@ -108,35 +119,19 @@ mod avx {
             // SAFETY: as `from_array`.
             unsafe { std::mem::transmute::<__m256d, [f64; 4]>(self.0) }
         }
-        /// `self < o`, lane by lane: all ones or all zeros (ordered: false for a NaN).
-        #[inline(always)]
-        pub fn simd_lt(self, o: F4) -> F4 {
-            F4(unsafe { _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0) })
-        }
-        /// `self ≤ o`.
-        #[inline(always)]
-        pub fn simd_le(self, o: F4) -> F4 {
-            F4(unsafe { _mm256_cmp_pd::<_CMP_LE_OQ>(self.0, o.0) })
-        }
-        /// `self > o`.
-        #[inline(always)]
-        pub fn simd_gt(self, o: F4) -> F4 {
-            F4(unsafe { _mm256_cmp_pd::<_CMP_GT_OQ>(self.0, o.0) })
-        }
-        /// `self ≥ o`.
-        #[inline(always)]
-        pub fn simd_ge(self, o: F4) -> F4 {
-            F4(unsafe { _mm256_cmp_pd::<_CMP_GE_OQ>(self.0, o.0) })
-        }
-        /// `self = o` (ordered).
-        #[inline(always)]
-        pub fn simd_eq(self, o: F4) -> F4 {
-            F4(unsafe { _mm256_cmp_pd::<_CMP_EQ_OQ>(self.0, o.0) })
-        }
-        /// `self ≠ o` (unordered: true for a NaN).
-        #[inline(always)]
-        pub fn simd_ne(self, o: F4) -> F4 {
-            F4(unsafe { _mm256_cmp_pd::<_CMP_NEQ_UQ>(self.0, o.0) })
+        compare! {
+            /// `self < o`, lane by lane: all ones or all zeros (ordered: false for a NaN).
+            simd_lt _CMP_LT_OQ;
+            /// `self ≤ o`.
+            simd_le _CMP_LE_OQ;
+            /// `self > o`.
+            simd_gt _CMP_GT_OQ;
+            /// `self ≥ o`.
+            simd_ge _CMP_GE_OQ;
+            /// `self = o` (ordered).
+            simd_eq _CMP_EQ_OQ;
+            /// `self ≠ o` (unordered: true for a NaN).
+            simd_ne _CMP_NEQ_UQ;
         }
         /// Lanes that are NaN.
         #[inline(always)]
